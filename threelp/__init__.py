@@ -1,0 +1,33 @@
+"""threelp: the 3LP walking model in closed form (seeds 000 and 001) and seed 002's VLIP.
+
+Public names: ``Body``, ``Model``, ``transition``, ``stride_flow``, ``relaxed_stride_time``,
+``singular_values``, ``periodic_gait``, ``Gait``, ``scenario``, the error classes, and
+the ``vlip`` subpackage.  See README.md for a tour.
+"""
+
+from threelp.body import Body
+from threelp.errors import FallError, GaitError, ParameterError, ThreeLPError
+from threelp.flow import ModelError, StrideFlow, stride_flow, transition
+from threelp.gait import SCENARIOS, Gait, periodic_gait, scenario
+from threelp.model import Model
+from threelp.symmetry import D_matrix, relaxed_stride_time, singular_values
+
+__all__ = [
+    "SCENARIOS",
+    "Body",
+    "D_matrix",
+    "FallError",
+    "Gait",
+    "GaitError",
+    "Model",
+    "ModelError",
+    "ParameterError",
+    "StrideFlow",
+    "ThreeLPError",
+    "periodic_gait",
+    "relaxed_stride_time",
+    "scenario",
+    "singular_values",
+    "stride_flow",
+    "transition",
+]

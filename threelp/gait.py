@@ -1,0 +1,307 @@
+"""Periodic gaits: the closed-form equality-constrained minimisation of seed 000 eq. (40).
+
+A symmetric gait ``Y = [Q(0), R]`` solves ``D Y = -O M T c`` (``threelp.symmetry``).  On
+top of that: the stance foot at the origin, no push (``W = 0``), ``d = +1`` (the stride
+starts on the right foot, the left leg swings), the trailing foot at ``X2x(0) = -v T``
+(average speed ``v``), a fixed stance-ankle profile (seed 001 sec. 2.3: no lateral ankle
+torque, the sagittal CoP moving linearly heel to toe over the stride by ``cop_travel``,
+reversed when walking backward) and, optionally, an imposed step width.  Among the
+remaining gaits the one with the least ``U_h^T U_h + V_h^T V_h`` is picked.  The
+solution is ``Y = Y_p + N delta`` with ``N`` the null space of the constraints and
+``delta`` a least-squares solution: linear algebra only, no iterations.
+
+The five scenarios of seed 000 ("Numerical examples") are ``scenario(name, ...)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from threelp.body import Body
+from threelp.errors import GaitError, check_range
+from threelp.flow import stride_flow
+from threelp.model import Model
+from threelp.symmetry import D_matrix, relaxed_stride_time
+
+__all__ = [
+    "SCENARIOS",
+    "STEP_LENGTH_LIMIT",
+    "STEP_WIDTH_LIMIT",
+    "Gait",
+    "periodic_gait",
+    "scenario",
+    "solve_gait",
+]
+
+STEP_LENGTH_LIMIT = 1.0  # x h1: beyond it the linear model is not valid (seed 001 sec. 6.2)
+STEP_WIDTH_LIMIT = 0.7  # x h1
+
+# Indices in Y = [Q(0) (12), R (13)].
+Y_X2 = (0, 1)
+Y_X3 = (4, 5)
+Y_UH, Y_UA, Y_VH, Y_VA = (12, 13), (14, 15), (16, 17), (18, 19)
+Y_W = (20, 21, 22, 23)
+Y_D = 24
+_HIP = (12, 13, 16, 17)
+
+
+@dataclass(frozen=True)
+class Gait:
+    """A symmetric periodic 3LP gait, starting a stride on the right foot (``d = +1``).
+
+    ``Q0`` (12) is the state at the start of double support in the slope frame with the
+    stance foot at the origin; ``R = [U V W d]`` (13).  ``t_ds``, ``t_ss`` [s].
+    """
+
+    model: Model
+    t_ds: float
+    t_ss: float
+    Q0: np.ndarray = field(repr=False)
+    R: np.ndarray = field(repr=False)
+    speed: float = 0.0
+    name: str = "periodic"
+
+    @property
+    def t_stride(self) -> float:
+        """Duration of one stride (one step: double + single support) [s]."""
+        return self.t_ds + self.t_ss
+
+    @property
+    def step_frequency(self) -> float:
+        """Steps per second [1/s]."""
+        return 1.0 / self.t_stride
+
+    @property
+    def ds_fraction(self) -> float:
+        return self.t_ds / self.t_stride
+
+    @property
+    def step_length(self) -> float:
+        """Sagittal distance between the feet at heel strike [m] (signed: < 0 backward)."""
+        return float(self.Q0[4] - self.Q0[0])
+
+    @property
+    def step_width(self) -> float:
+        """Lateral distance between the feet [m]."""
+        return float(abs(self.Q0[1] - self.Q0[5]))
+
+    @property
+    def U(self) -> np.ndarray:
+        return self.R[0:4]
+
+    @property
+    def V(self) -> np.ndarray:
+        return self.R[4:8]
+
+    def residual(self) -> float:
+        """``|D Y + O M T c|``: how far the gait is from exact periodic symmetry."""
+        D, r = D_matrix(self.model, self.t_ds, self.t_ss)
+        return float(np.linalg.norm(D @ np.concatenate([self.Q0, self.R]) - r))
+
+    def state(self, t: float) -> np.ndarray:
+        """The nominal state ``Q(t)`` (12) at stride time ``0 <= t <= t_stride`` [s]."""
+        A, B, c = stride_flow(self.model, self.t_ds, self.t_ss).transition(t)
+        return A @ self.Q0 + B @ self.R + c
+
+    def hip_torque(self, t: float) -> np.ndarray:
+        """Swing-hip torque ``[sag, lat]`` [N m] in single support at stride time ``t``.
+
+        In double support the input ramps of eqs. (15)-(18) apply; the full set of torques
+        at any time is in ``threelp.wrench``.
+        """
+        s = (t - self.t_ds) / self.t_ss
+        return self.R[0:2] + max(s, 0.0) * self.R[4:6]
+
+    def ankle_torque(self, t: float) -> np.ndarray:
+        """Stance-ankle torque ``[sag, lat]`` [N m] in single support at stride time ``t``."""
+        s = (t - self.t_ds) / self.t_ss
+        return self.R[2:4] + max(s, 0.0) * self.R[6:8]
+
+    def check(self, tol: float = 1e-8) -> None:
+        """Raise ``GaitError`` unless the gait is periodic and inside the geometric limits."""
+        scale = max(1.0, float(np.linalg.norm(self.R[:8])) / (self.model.weight * 0.01))
+        if not self.residual() <= tol * scale:
+            raise GaitError(f"gait is not periodic (residual {self.residual():.3g})")
+        limit_errors(self)
+
+
+def limit_errors(gait: Gait) -> None:
+    """Raise ``GaitError`` if the gait's step length or width is beyond the model limits."""
+    h1 = gait.model.body.h1
+    if abs(gait.step_length) > STEP_LENGTH_LIMIT * h1 * (1 + 1e-9):
+        raise GaitError(
+            f"step length {abs(gait.step_length):.3f} m exceeds {STEP_LENGTH_LIMIT:g} h1 = "
+            f"{STEP_LENGTH_LIMIT * h1:.3f} m: lower the speed or raise the step frequency",
+            "speed", gait.speed)
+    if gait.step_width > STEP_WIDTH_LIMIT * h1 * (1 + 1e-9):
+        raise GaitError(
+            f"step width {gait.step_width:.3f} m exceeds {STEP_WIDTH_LIMIT:g} h1 = "
+            f"{STEP_WIDTH_LIMIT * h1:.3f} m: raise the step frequency or impose a width",
+            "step_frequency", 1.0 / gait.t_stride)
+
+
+def _scales(model: Model) -> np.ndarray:
+    """Unit scales of the entries of Y: [m], [m/s], [N m], [N], 1."""
+    h, g = model.body.h1, model.gravity
+    v = math.sqrt(g * h)
+    tq = model.weight * h
+    s = np.ones(25)
+    s[0:6] = h
+    s[6:12] = v
+    s[12:20] = tq
+    s[20:22] = model.weight
+    s[22:24] = tq
+    return s
+
+
+def solve_gait(model: Model, t_ds: float, t_ss: float, fixed: dict[int, float],
+               cost: np.ndarray, name: str = "periodic", speed: float = 0.0) -> Gait:
+    """Minimise ``|cost @ Y|^2`` subject to ``D Y = r`` and ``Y[i] = fixed[i]``.
+
+    The general solver behind ``periodic_gait`` and the scenarios: ``cost`` has 25 columns.
+    Raises ``GaitError`` if the constraints are inconsistent.
+    """
+    D, r = D_matrix(model, t_ds, t_ss)
+    sc = _scales(model)
+    idx = sorted(fixed)
+    Sel = np.zeros((len(idx), 25))
+    Sel[np.arange(len(idx)), idx] = 1.0
+    Ac = np.vstack([D, Sel]) * sc  # in scaled unknowns y = Y / sc
+    rhs = np.concatenate([r, [fixed[i] for i in idx]])
+    row_scale = np.maximum(np.linalg.norm(Ac, axis=1), 1e-300)
+    Ac, rhs = Ac / row_scale[:, None], rhs / row_scale
+    U_, s, Vt = np.linalg.svd(Ac)
+    tol = 1e-10 * s[0]
+    rank = int(np.sum(s > tol))
+    yp = Vt[:rank].T @ ((U_[:, :rank].T @ rhs) / s[:rank])
+    if np.linalg.norm(Ac @ yp - rhs) > 1e-8 * max(1.0, np.linalg.norm(rhs)):
+        raise GaitError(f"no symmetric gait with t_ds = {t_ds:.4g} s, t_ss = {t_ss:.4g} s "
+                        "under these constraints", "step_frequency", 1.0 / (t_ds + t_ss))
+    Nsp = Vt[rank:].T
+    if Nsp.shape[1]:
+        Cs = cost * sc
+        delta = np.linalg.lstsq(Cs @ Nsp, -Cs @ yp, rcond=1e-12)[0]
+        y = yp + Nsp @ delta
+    else:
+        y = yp
+    Y = y * sc
+    return Gait(model, float(t_ds), float(t_ss), Y[:12].copy(), Y[12:].copy(), speed, name)
+
+
+def _timing(step_frequency: float, ds_fraction: float) -> tuple[float, float]:
+    f = check_range("step_frequency", step_frequency, 0.05, 20.0, "steps/s")
+    ds = check_range("ds_fraction", ds_fraction, 0.0, 0.8, "")
+    T = 1.0 / f
+    return ds * T, (1.0 - ds) * T
+
+
+def default_cop_travel(body: Body, speed: float, t_stride: float) -> float:
+    """Sagittal CoP travel over a stride [m]: ``min(|v| T / 2, foot length)`` (seed 001)."""
+    return min(abs(speed) * t_stride / 2.0, body.foot_length)
+
+
+def periodic_gait(model: Model, *, speed: float, step_frequency: float, ds_fraction: float,
+                  step_width: float | None = None, cop_travel: float | None = None,
+                  check_limits: bool = True) -> Gait:
+    """The periodic gait of ``model`` at ``speed`` [m/s] (negative: backward),
+    ``step_frequency`` [steps/s] and ``ds_fraction`` (double support over the step, 0..0.8).
+
+    ``step_width`` [m]: ``None`` for the natural width, else imposed.  ``cop_travel`` [m]:
+    sagittal CoP travel heel to toe during the stride (default ``min(|v| T / 2, foot
+    length)``).  Raises ``GaitError`` naming the parameter if no such gait exists or it
+    leaves the geometric limits (step length ``1.0 h1``, width ``0.7 h1``) while
+    ``check_limits``.
+    """
+    speed = check_range("speed", speed, -20.0, 20.0, "m/s")
+    t_ds, t_ss = _timing(step_frequency, ds_fraction)
+    T = t_ds + t_ss
+    if check_limits and abs(speed) * T > STEP_LENGTH_LIMIT * model.body.h1:
+        raise GaitError(
+            f"step length |speed| / step_frequency = {abs(speed) * T:.3f} m exceeds "
+            f"{STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * model.body.h1:.3f} m: lower the "
+            f"speed below {STEP_LENGTH_LIMIT * model.body.h1 / T:.2f} m/s or raise the "
+            "step frequency", "speed", speed)
+    travel = default_cop_travel(model.body, speed, T) if cop_travel is None else \
+        check_range("cop_travel", cop_travel, 0.0, 2 * model.body.foot_length, "m")
+    sign = 1.0 if speed >= 0 else -1.0
+    N = model.normal_load
+    fixed = {4: 0.0, 5: 0.0, 20: 0.0, 21: 0.0, 22: 0.0, 23: 0.0, Y_D: 1.0,
+             0: -speed * T,
+             14: -sign * N * travel / 2, 15: 0.0, 18: sign * N * travel, 19: 0.0}
+    if step_width is not None:
+        w = check_range("step_width", step_width, 0.0, STEP_WIDTH_LIMIT * model.body.h1, "m")
+        fixed[1] = w
+    cost = np.zeros((4, 25))
+    cost[np.arange(4), _HIP] = 1.0
+    gait = solve_gait(model, t_ds, t_ss, fixed, cost, "periodic", speed)
+    if check_limits:
+        limit_errors(gait)
+    return gait
+
+
+SCENARIOS = ("pseudo_passive", "long_double_support", "stage_walking", "cop_modulation",
+             "lip_like")
+
+
+def lip_like_body(body: Body) -> Body:
+    """Seed 000's LIP-like body: most of the leg mass moved to the torso, masses close to
+    the pelvis (90 % of each leg's mass to the torso, ``h2`` and ``h3`` at 10 %) and a
+    minimal pelvis width (10 %)."""
+    return body.with_(m1=body.m1 + 2 * 0.9 * body.m2, m2=0.1 * body.m2, h2=0.1 * body.h2,
+                      h3=0.1 * body.h3, pelvis_width=0.1 * body.pelvis_width,
+                      leg_inertia=0.1 * body.leg_inertia)
+
+
+def scenario(name: str, model: Model | None = None, *, speed: float = 1.0,
+             t_ds: float = 0.1) -> Gait:
+    """One of the five gait scenarios of seed 000 ("Numerical examples") at ``speed`` [m/s].
+
+    The timing is the pseudo-passive one (``t_ds`` [s], ``t_ss`` from
+    ``relaxed_stride_time``; 0.5782 s for Table 2's adult, not the paper's 0.6028):
+
+    - ``pseudo_passive``: no hip or ankle torque at all (``U = V = 0``);
+    - ``long_double_support``: the same stride time with ``t_ds`` doubled, ankle torques
+      zero, least hip torques;
+    - ``stage_walking``: ankle torques zero, least lateral pelvis velocity over the stride
+      (sampled at 24 times): no lateral bounce;
+    - ``cop_modulation``: ``U_a = 0``, ``V_a = [tau_CoP, 0]`` with ``tau_CoP`` moving the
+      CoP over half a foot length under the full load, least hip torques;
+    - ``lip_like``: the ``lip_like_body`` model, ankle torques zero, the step width of the
+      pseudo-passive gait imposed.
+    """
+    model = Model(Body.ijrr_adult()) if model is None else model
+    if name not in SCENARIOS:
+        raise GaitError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}",
+                        "name", name)
+    t_relax = relaxed_stride_time(model, t_ds)
+    t_ss = t_relax - t_ds
+    T = t_relax
+    base = {4: 0.0, 5: 0.0, 20: 0.0, 21: 0.0, 22: 0.0, 23: 0.0, Y_D: 1.0, 0: -speed * T}
+    zero_ankle = {14: 0.0, 15: 0.0, 18: 0.0, 19: 0.0}
+    hip_cost = np.zeros((4, 25))
+    hip_cost[np.arange(4), _HIP] = 1.0
+    if name == "pseudo_passive":
+        fixed = {**base, **{i: 0.0 for i in range(12, 20)}}
+        return solve_gait(model, t_ds, t_ss, fixed, hip_cost, name, speed)
+    if name == "long_double_support":
+        return solve_gait(model, 2 * t_ds, T - 2 * t_ds, {**base, **zero_ankle}, hip_cost,
+                          name, speed)
+    if name == "stage_walking":
+        flow = stride_flow(model, t_ds, t_ss)
+        rows = []
+        for t in np.linspace(0.0, T, 24):
+            A, B, _ = flow.transition(float(t))
+            rows.append(np.concatenate([A[9], B[9]]))  # lateral pelvis velocity
+        cost = np.vstack([np.array(rows) * model.body.mass, 1e-6 * hip_cost])
+        return solve_gait(model, t_ds, t_ss, {**base, **zero_ankle}, cost, name, speed)
+    if name == "cop_modulation":
+        tau = model.normal_load * 0.5 * model.body.foot_length
+        fixed = {**base, 14: 0.0, 15: 0.0, 18: tau, 19: 0.0}
+        return solve_gait(model, t_ds, t_ss, fixed, hip_cost, name, speed)
+    # lip_like
+    width = scenario("pseudo_passive", model, speed=speed, t_ds=t_ds).step_width
+    lip = model.with_(body=lip_like_body(model.body))
+    return solve_gait(lip, t_ds, t_ss, {**base, **zero_ankle, 1: width}, hip_cost, name, speed)
