@@ -134,7 +134,7 @@ class PhaseFlow:
         N.setflags(write=False)
         return cls(eq, lam, M, N)
 
-    def basis(self, tau: float) -> np.ndarray:
+    def basis(self, tau: float) -> list[float]:
         """Values of ``C, S, g2, g3`` per eigenvalue and the constant 1 at ``tau`` [s]."""
         out: list[float] = []
         for l, w in self._modes:  # type: ignore[attr-defined]
@@ -148,7 +148,7 @@ class PhaseFlow:
                 C, S = math.cos(w * tau), math.sin(w * tau) / w
             out += (C, S, (C - 1.0) / l, (S - tau) / l)
         out.append(1.0)
-        return np.array(out)
+        return out
 
     def __post_init__(self) -> None:
         modes = tuple((float(l), math.sqrt(abs(float(l)))) for l in self.lam)
@@ -157,15 +157,15 @@ class PhaseFlow:
     def map(self, tau: float, t0: float = 0.0) -> np.ndarray:
         """``Phi`` (12 x 26) from phase time ``t0`` over ``tau`` [s]."""
         f = self.basis(tau)
-        nb = f.shape[0]
-        Phi = f @ self.M.reshape(nb, 312)
+        nb = len(f)
+        Phi = np.dot(f, self.M.reshape(nb, 312))
         if t0 != 0.0:
-            Phi += t0 * (f @ self.N.reshape(nb, 312))
+            Phi += t0 * np.dot(f, self.N.reshape(nb, 312))
         return Phi.reshape(12, 26)
 
     def map_after(self, tau: float, stack: np.ndarray) -> np.ndarray:
         """``Phi(tau; 0) @ L`` for a precomputed ``stack = M @ L`` (``(nb, 312)``)."""
-        return (self.basis(tau) @ stack).reshape(12, 26)
+        return np.dot(self.basis(tau), stack).reshape(12, 26)
 
 
 def _spectrum(C0: np.ndarray, C1: np.ndarray, dyn: tuple[int, ...]
@@ -249,10 +249,10 @@ def stride_flow(model: Model, t_ds: float, t_ss: float) -> StrideFlow:
 def build_stride_flow(model: Model, t_ds: float, t_ss: float) -> StrideFlow:
     """``stride_flow`` without the cache (for scans over many timings)."""
     t_ds, t_ss = float(t_ds), float(t_ss)
-    if not (t_ds >= 0.0 and math.isfinite(t_ds)):
-        raise ParameterError("t_ds", t_ds, 0.0, None, "s")
-    if not (t_ss > 0.0 and math.isfinite(t_ss)):
-        raise ParameterError("t_ss", t_ss, 0.0, None, "s", "single support must last")
+    if not (t_ds == 0.0 or (t_ds >= 1e-6 and math.isfinite(t_ds))):
+        raise ParameterError("t_ds", t_ds, 1e-6, None, "s", "0 or at least 1 us")
+    if not (t_ss >= 1e-6 and math.isfinite(t_ss)):
+        raise ParameterError("t_ss", t_ss, 1e-6, None, "s", "single support must last")
     ss = PhaseFlow.build(model.equations("ss", t_ds, t_ss), _phase_spectrum(model, "ss"))
     if t_ds > 0.0:
         ds = PhaseFlow.build(model.equations("ds", t_ds, t_ss), _phase_spectrum(model, "ds"))

@@ -38,6 +38,7 @@ __all__ = [
 
 STEP_LENGTH_LIMIT = 1.0  # x h1: beyond it the linear model is not valid (seed 001 sec. 6.2)
 STEP_WIDTH_LIMIT = 0.7  # x h1
+MIN_PHASE = 1e-4  # [s]: a shorter double support is none
 
 # Indices in Y = [Q(0) (12), R (13)].
 Y_X2 = (0, 1)
@@ -188,6 +189,7 @@ def solve_gait(model: Model, t_ds: float, t_ss: float, fixed: dict[int, float],
     else:
         y = yp
     Y = y * sc
+    Y[idx] = [fixed[i] for i in idx]  # exact where imposed (they hold to round-off anyway)
     return Gait(model, float(t_ds), float(t_ss), Y[:12].copy(), Y[12:].copy(), speed, name)
 
 
@@ -195,7 +197,8 @@ def _timing(step_frequency: float, ds_fraction: float) -> tuple[float, float]:
     f = check_range("step_frequency", step_frequency, 0.05, 20.0, "steps/s")
     ds = check_range("ds_fraction", ds_fraction, 0.0, 0.8, "")
     T = 1.0 / f
-    return ds * T, (1.0 - ds) * T
+    t_ds = ds * T if ds * T >= MIN_PHASE else 0.0
+    return t_ds, T - t_ds
 
 
 def default_cop_travel(body: Body, speed: float, t_stride: float) -> float:
