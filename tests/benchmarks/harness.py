@@ -53,8 +53,8 @@ class Result:
     def line(self) -> str:
         target = "" if self.target is None else f"  target<={_fmt(self.target)}"
         ok = "" if self.target is None else ("  OK" if self.seconds <= self.target else "  MISS")
-        return (f"{self.name:<52} {_fmt(self.seconds):>10}  = {self.ratio:9.3g} x {self.baseline_name}"
-                f" ({_fmt(self.baseline_seconds)}){target}{ok}  {self.note}")
+        return (f"{self.name:<52} {_fmt(self.seconds):>10}  = {self.ratio:9.3g} x "
+                f"{self.baseline_name} ({_fmt(self.baseline_seconds)}){target}{ok}  {self.note}")
 
 
 def _fmt(seconds: float) -> str:

@@ -161,7 +161,8 @@ def test_angular_momentum_balance_about_the_stance_foot(phase: str) -> None:
         e = np.array([math.sin(p.torso_angle + p.slope), 0, math.cos(p.torso_angle + p.slope)])
         d, w, rho = R[12], p.w, p.h2 / p.h1
         x1 = np.array([X[2], X[3], H])
-        x2, x3 = x1 + [0, w * d / 2, 0], x1 - [0, w * d / 2, 0]
+        off = np.array([0.0, w * d / 2, 0.0])
+        x2, x3 = x1 + off, x1 - off
         X2, X3 = np.array([X[0], X[1], 0.0]), np.array([X[4], X[5], 0.0])
         y1, y2, y3 = x1 + p.h3 * e, x2 + rho * (X2 - x2), x3 + rho * (X3 - x3)
         a1 = np.array([z["a1x"], z["a1y"], 0.0])
