@@ -1,0 +1,104 @@
+"""The virtual constraint on the CoM height, eq. (46), with the cubic correction of Fig. 8.
+
+``z^d(X, Y) = z0 - a S_a(X, Y) + z_cor(X)``: ``S_a`` is the switching function of eq. (29),
+so the height is ``z0`` at the start and at the end of the step and, for ``a > 0``, higher in
+between with a downward velocity at the switch (Fig. 7). ``z_cor`` is the third-order
+polynomial of section IV-D that makes the vertical velocity continuous across the support
+change: it is zero at ``X = X+``, has the slope that turns the reference vertical velocity
+``zdot^d(X0, Y0)`` of eq. (46) into the actual one just after the change, and it vanishes with
+its slope at mid-step ``X = D_X``; beyond, ``z_cor = 0``:
+
+    u = X - X+,  h = D_X - X+,   z_cor(X) = s u (1 - u/h)^2   (X+ <= X < D_X),
+
+with ``s = (zdot+ - zdot^d(X0, Y0; Xdot+, Ydot+)) / Xdot+`` (``correction_slope``). The slope
+``s`` is recomputed at every support change from the vertical velocity at the end of the
+previous step (Morris & Grizzle's hybrid-invariance correction, ref. [22] of seed 002); it is
+part of the hybrid zero dynamics, so the Poincaré map stays 3-dimensional (the pre-impact
+state fixes ``s``). Fields may be floats or broadcastable arrays (batched evaluation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from threelp.vlip.switching import SwitchingManifold
+
+__all__ = ["HeightConstraint", "correction_slope", "z_cor"]
+
+FloatArray = NDArray[np.float64]
+
+
+def z_cor(X: ArrayLike, X_plus: ArrayLike, X_mid: ArrayLike, slope: ArrayLike
+          ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The cubic correction of Fig. 8 and its first two X-derivatives ``(z, z', z'')`` [m].
+
+    ``z_cor(X+) = 0``, ``z_cor'(X+) = slope``, ``z_cor(X_mid) = z_cor'(X_mid) = 0`` and zero
+    for ``X >= X_mid`` (the value and slope are continuous there, the curvature is not).
+    """
+    X = np.asarray(X, float)
+    h = np.asarray(X_mid, float) - np.asarray(X_plus, float)
+    u = X - X_plus
+    s = np.asarray(slope, float)
+    active = X < X_mid
+    v = 1.0 - u / h
+    z = np.where(active, s * u * v * v, 0.0)
+    dz = np.where(active, s * v * (1.0 - 3.0 * u / h), 0.0)
+    ddz = np.where(active, s * (-4.0 + 6.0 * u / h) / h, 0.0)
+    return z, dz, ddz
+
+
+def correction_slope(manifold: SwitchingManifold, a: ArrayLike, Xdot_plus: ArrayLike,
+                     Ydot_plus: ArrayLike, zdot_plus: ArrayLike) -> FloatArray:
+    """The slope ``s = dz_cor/dX`` at ``X+ = X0`` that makes ``zdot`` continuous [m].
+
+    ``zdot+`` is the vertical CoM velocity just after the support change (equal to the one
+    just before: massless legs) [m/s]; the uncorrected reference of eq. (46) at ``(X0, Y0)``
+    has ``zdot^d = -a (dS_a/dX Xdot+ + dS_a/dY Ydot+)``.
+    """
+    SX, SY = manifold.gradient(manifold.X0, manifold.Y0)
+    zdot_ref = -np.asarray(a, float) * (SX * Xdot_plus + SY * Ydot_plus)
+    return (np.asarray(zdot_plus, float) - zdot_ref) / np.asarray(Xdot_plus, float)
+
+
+@dataclass(frozen=True, eq=False)
+class HeightConstraint:
+    """``z^d(X, Y) = z0 - a S_a(X, Y) + z_cor(X)``, eq. (46) with the correction of Fig. 8.
+
+    Attributes: ``manifold`` (the ellipse of eq. 29, which also fixes ``X+ = X0`` and the
+    mid-step ``D_X``), ``z0`` the height at the switch [m], ``a`` the oscillation amplitude
+    [m] (``a = 0``: the 3D LIP of section IV-C), ``slope`` the correction slope ``s`` [m]
+    (``correction_slope``; 0 gives the uncorrected eq. 46).
+    """
+
+    manifold: SwitchingManifold
+    z0: float | FloatArray
+    a: float | FloatArray = 0.0
+    slope: float | FloatArray = 0.0
+
+    def jet(self, X: ArrayLike, Y: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(f, f_X, f_Y)``: the height [m] and its partial derivatives [m] at ``(X, Y)``."""
+        m = self.manifold
+        X, Y = np.asarray(X, float), np.asarray(Y, float)
+        zc, dzc, _ = z_cor(X, m.X0, m.X_mid, self.slope)
+        SX, SY = m.gradient(X, Y)
+        return self.z0 - self.a * m.S_a(X, Y) + zc, -self.a * SX + dzc, -self.a * SY
+
+    def hessian(self, X: ArrayLike, Y: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(f_XX, f_XY, f_YY)`` [m]."""
+        m = self.manifold
+        X = np.asarray(X, float)
+        _, _, ddzc = z_cor(X, m.X0, m.X_mid, self.slope)
+        a = np.asarray(self.a, float)
+        return -2.0 * a + ddzc, np.zeros_like(ddzc), -2.0 * a * m.C + 0.0 * ddzc
+
+    def z(self, X: ArrayLike, Y: ArrayLike) -> FloatArray:
+        """The CoM height ``z^d(X, Y)`` [m]."""
+        return self.jet(X, Y)[0]
+
+    def zdot(self, X: ArrayLike, Y: ArrayLike, Xdot: ArrayLike, Ydot: ArrayLike) -> FloatArray:
+        """The vertical CoM velocity ``f_X Xdot + f_Y Ydot`` on the constraint, eq. (22) [m/s]."""
+        _, fX, fY = self.jet(X, Y)
+        return fX * np.asarray(Xdot, float) + fY * np.asarray(Ydot, float)

@@ -1,0 +1,140 @@
+"""The variable-length inverted pendulum of seed 002, section IV-A: zero dynamics, eq. (25).
+
+A point mass on two massless telescoping legs; the stance ankle is passive about ``s0`` and
+``n0``, so the leg force passes through the foot and the angular momenta about the foot obey
+eq. (23), ``sigma_x' = -m g y``, ``sigma_y' = m g x``. In the normalized variables
+``X = x/S``, ``Y = y/D``, ``sigma_X = sigma_x/(m D)``, ``sigma_Y = sigma_y/(m S)`` the step
+length ``S`` and width ``D`` drop out of the dynamics:
+
+    sigma_X = Y zdot - z Ydot,   sigma_Y = z Xdot - X zdot              (eq. 24, normalized)
+    [Xdot, Ydot] = M_XY^-1 [sigma_X, sigma_Y],  sigma_X' = -g Y,  sigma_Y' = g X   (eq. 25)
+
+with ``z = f(X, Y)`` the height constraint. Units: ``X, Y`` [-], velocities [1/s],
+``z`` [m], ``sigma_X, sigma_Y`` [m/s], ``g`` [m/s^2].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from threelp.vlip.constraints import HeightConstraint
+
+__all__ = [
+    "M_XY",
+    "angular_momenta",
+    "cartesian_dynamics",
+    "lip_flow",
+    "omega",
+    "orbital_energies",
+    "synchronization_measure",
+    "velocities",
+    "zero_dynamics",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def omega(z0: ArrayLike, g: ArrayLike = 9.81) -> FloatArray:
+    """The LIP natural frequency ``sqrt(g / z0)`` [1/s]."""
+    return np.sqrt(np.asarray(g, float) / np.asarray(z0, float))
+
+
+def M_XY(X: float, Y: float, f: float, f_X: float, f_Y: float) -> FloatArray:
+    """The 2x2 matrix of eq. (25) with ``sigma = M_XY [Xdot, Ydot]`` [m].
+
+    ``M_XY = [[f_X Y, f_Y Y - f], [f - f_X X, -f_Y X]]``; its determinant is
+    ``f (f - f_X X - f_Y Y)``, which vanishes when the leg is tangent to the constraint
+    surface (the pendulum cannot be driven there).
+    """
+    return np.array([[f_X * Y, f_Y * Y - f], [f - f_X * X, -f_Y * X]], dtype=float)
+
+
+def velocities(X: ArrayLike, Y: ArrayLike, sigma_X: ArrayLike, sigma_Y: ArrayLike,
+               f: ArrayLike, f_X: ArrayLike, f_Y: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """``(Xdot, Ydot) = M_XY^-1 (sigma_X, sigma_Y)`` in closed form (eq. 25) [1/s]."""
+    X, Y, f, f_X, f_Y = (np.asarray(v, float) for v in (X, Y, f, f_X, f_Y))
+    det = f * (f - f_X * X - f_Y * Y)
+    Xdot = (-f_Y * X * sigma_X + (f - f_Y * Y) * sigma_Y) / det
+    Ydot = ((f_X * X - f) * sigma_X + f_X * Y * sigma_Y) / det
+    return Xdot, Ydot
+
+
+def angular_momenta(X: ArrayLike, Y: ArrayLike, z: ArrayLike, Xdot: ArrayLike, Ydot: ArrayLike,
+                    zdot: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Normalized angular momenta about the stance foot, eq. (24) [m/s].
+
+    ``sigma_X = Y zdot - z Ydot`` and ``sigma_Y = z Xdot - X zdot``.
+    """
+    X, Y, z, Xdot, Ydot, zdot = (np.asarray(v, float) for v in (X, Y, z, Xdot, Ydot, zdot))
+    return Y * zdot - z * Ydot, z * Xdot - X * zdot
+
+
+def zero_dynamics(t: float, state: ArrayLike, constraint: HeightConstraint,
+                  g: float = 9.81) -> FloatArray:
+    """Right-hand side of eq. (25) in time for ``state = (X, Y, sigma_X, sigma_Y)``.
+
+    A plain reference implementation (for ``scipy.integrate.solve_ivp``); the fast batched
+    integrator in ``threelp.vlip.stance`` uses ``X`` as the independent variable instead.
+    """
+    X, Y, sX, sY = np.asarray(state, float)
+    f, fX, fY = constraint.jet(X, Y)
+    Xdot, Ydot = velocities(X, Y, sX, sY, f, fX, fY)
+    return np.array([Xdot, Ydot, -g * Y, g * X], dtype=float)
+
+
+def cartesian_dynamics(t: float, state: ArrayLike, constraint: HeightConstraint,
+                       g: float = 9.81) -> FloatArray:
+    """The same motion from Newton's law, for ``state = (X, Y, Xdot, Ydot)``.
+
+    The leg force passes through the foot, so ``Xddot = lambda X``, ``Yddot = lambda Y`` with
+    ``lambda = (g + zddot)/z``; with ``zddot = f_X Xddot + f_Y Yddot + Q`` (``Q`` the Hessian
+    quadratic form of the constraint in the velocities) this gives
+    ``lambda = (g + Q) / (f - f_X X - f_Y Y)``. Independent of eq. (25) (it uses second
+    derivatives of the constraint and no angular momenta); used to cross-check it.
+    ``lambda`` is the leg force per unit mass and leg length [1/s^2].
+    """
+    X, Y, Xdot, Ydot = np.asarray(state, float)
+    f, fX, fY = constraint.jet(X, Y)
+    fXX, fXY, fYY = constraint.hessian(X, Y)
+    Q = fXX * Xdot ** 2 + 2.0 * fXY * Xdot * Ydot + fYY * Ydot ** 2
+    lam = (g + Q) / (f - fX * X - fY * Y)
+    return np.array([Xdot, Ydot, lam * X, lam * Y], dtype=float)
+
+
+def lip_flow(X: ArrayLike, Y: ArrayLike, Xdot: ArrayLike, Ydot: ArrayLike, t: ArrayLike,
+             z0: float, g: float = 9.81
+             ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Closed-form solution of the 3D LIP, eq. (35), from ``(X, Y, Xdot, Ydot)`` after ``t`` [s].
+
+    ``X(t) = X cosh(w t) + Xdot/w sinh(w t)`` (same for ``Y``), ``w = sqrt(g/z0)``.
+    """
+    w = omega(z0, g)
+    t = np.asarray(t, float)
+    ch, sh = np.cosh(w * t), np.sinh(w * t)
+    X, Y, Xdot, Ydot = (np.asarray(v, float) for v in (X, Y, Xdot, Ydot))
+    return (X * ch + Xdot / w * sh, Y * ch + Ydot / w * sh,
+            X * w * sh + Xdot * ch, Y * w * sh + Ydot * ch)
+
+
+def orbital_energies(X: ArrayLike, Y: ArrayLike, Xdot: ArrayLike, Ydot: ArrayLike, z0: float,
+                     g: float = 9.81) -> tuple[FloatArray, FloatArray]:
+    """The orbital energies ``E(X) = Xdot^2 - (g/z0) X^2`` and ``E(Y)`` of eq. (36) [1/s^2].
+
+    Conserved by the 3D LIP (``a = 0``) during a step.
+    """
+    w2 = np.asarray(g, float) / z0
+    X, Y, Xdot, Ydot = (np.asarray(v, float) for v in (X, Y, Xdot, Ydot))
+    return Xdot ** 2 - w2 * X ** 2, Ydot ** 2 - w2 * Y ** 2
+
+
+def synchronization_measure(X: ArrayLike, Y: ArrayLike, Xdot: ArrayLike, Ydot: ArrayLike,
+                            z0: float, g: float = 9.81) -> FloatArray:
+    """The synchronization measure ``L = Xdot Ydot - (g/z0) X Y`` of eq. (37) [1/s^2].
+
+    Conserved by the 3D LIP during a step; ``L = 0`` means the sagittal and frontal motions
+    are synchronized (``Ydot = 0`` when ``X = 0``). For ``a > 0`` it is evaluated with the
+    same ``z0`` and is no longer conserved.
+    """
+    X, Y, Xdot, Ydot = (np.asarray(v, float) for v in (X, Y, Xdot, Ydot))
+    return Xdot * Ydot - np.asarray(g, float) / z0 * X * Y

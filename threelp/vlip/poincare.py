@@ -1,0 +1,191 @@
+"""The Poincaré return map on ``S ∩ Z``, its Jacobian and eigenvalues; ``lambda_L`` (eq. 42).
+
+The hybrid zero dynamics are 4-dimensional (``X, Y, sigma_X, sigma_Y``); the section of
+pre-impact states on the switching ellipse is 3-dimensional (section III). Its coordinates
+here are ``chi = (X-, Xdot-, Ydot-)`` just before the support change, with ``Y-`` on the upper
+branch of the ellipse and ``zdot-`` from the height constraint; eigenvalues do not depend on
+this choice (the paper uses its own ``chi_k``, and ``(X-, L, K-)`` for eq. 40). One
+application of the map: the support change of eqs. (26)–(27) to ``(X0, Y0)`` (the
+(X0, Y0)-invariant foot placement), the ``z_cor`` slope and the angular momenta about the new
+foot, then one step of eq. (25) to the ellipse.
+
+For the 3D LIP (``a = 0``) the map does not depend on ``X-`` (structural eigenvalue 0), the
+orbital energy direction gives the eigenvalue 1 and the synchronization measure the
+eigenvalue ``lambda_L`` of eq. (42) (Razavi et al.; seed 002 appendix, eqs. 64–91).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from threelp.errors import GaitError, check_range
+from threelp.vlip.orbit import PeriodicOrbit, lip_periodic_velocities
+from threelp.vlip.stance import STATUS, integrate_stance
+from threelp.vlip.switching import SwitchingManifold
+
+__all__ = [
+    "COORDINATES",
+    "ReturnMapEigenvalues",
+    "lambda_L",
+    "return_map",
+    "return_map_eigenvalues",
+    "synchronization_interval",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Names of the return-map coordinates ``chi`` [-, 1/s, 1/s].
+COORDINATES = ("X-", "Xdot-", "Ydot-")
+
+
+def lambda_L(C: ArrayLike, T: ArrayLike, z0: float = 0.7, g: float = 9.81) -> FloatArray:
+    """The synchronization eigenvalue of the (X0, Y0)-invariant 3D LIP, eq. (42) [-].
+
+    ``lambda_L = (Ydot0 - Xdot0)(C Ydot0 + Xdot0) / ((Xdot0 + Ydot0)(Xdot0 - C Ydot0))`` with
+    the periodic velocities of ``lip_periodic_velocities(T, z0)``: the ratio ``L_{i+1}/L_i``
+    of the synchronization measure (eq. 37) from step to step, with ``L`` measured in each
+    step's stance frame. Zero for ``C = -Xdot0/Ydot0`` (eq. 43), ``-1`` at ``C = 1`` and ``+1``
+    at ``C = (Xdot0/Ydot0)^2``.
+    """
+    Xd, Yd = lip_periodic_velocities(T, z0, g)
+    C = np.asarray(C, float)
+    return (Yd - Xd) * (C * Yd + Xd) / ((Xd + Yd) * (Xd - C * Yd))
+
+
+def synchronization_interval(T: ArrayLike, z0: float = 0.7, g: float = 9.81
+                             ) -> tuple[FloatArray, FloatArray]:
+    """The interval ``1 < C < (Xdot0/Ydot0)^2`` of eq. (45) on which ``|lambda_L| < 1``.
+
+    Returns ``(C_low, C_high)`` (arrays shaped like ``T``) [-].
+    """
+    Xd, Yd = lip_periodic_velocities(T, z0, g)
+    return np.ones_like(Xd), (Xd / Yd) ** 2
+
+
+def _map_batch(chi: FloatArray, C: FloatArray, D_X: FloatArray, D_Y: FloatArray, a: FloatArray,
+               z0: FloatArray, g: FloatArray, steps: int) -> tuple[FloatArray, NDArray[np.int8]]:
+    """The return map for K pre-impact states ``chi`` (3, K) with per-column parameters."""
+    m = SwitchingManifold(C, D_X, D_Y)
+    X, Xd, Yd = chi
+    Y = m.Y_on(X)
+    SX, SY = m.gradient(X, Y)
+    zd = -a * (SX * Xd + SY * Yd)  # pre-impact: z_cor = 0 after mid-step
+    r = integrate_stance(m, z0, a, Xd, -Yd, zd, g=g, steps=steps, end="switch")
+    status = np.where(np.isfinite(Y), r.status, 3).astype(np.int8)
+    return np.stack([r.X, r.Xdot, r.Ydot]), status
+
+
+def return_map(orbit: PeriodicOrbit, chi: ArrayLike) -> FloatArray:
+    """Apply the Poincaré map of ``orbit``'s virtual constraints to pre-impact states.
+
+    ``chi``: ``(X-, Xdot-, Ydot-)`` of shape (3,) or (3, K). Returns the next pre-impact
+    states, same shape. Raises ``GaitError`` if a step is not regular (the pendulum falls
+    back or misses the ellipse).
+    """
+    c = np.asarray(chi, float)
+    flat = c.reshape(3, -1)
+    K = flat.shape[1]
+    out, st = _map_batch(flat, *(np.full(K, v) for v in (orbit.C, orbit.D_X, orbit.D_Y,
+                                                          orbit.a, orbit.z0, orbit.g)),
+                         orbit.steps)
+    if (st != 0).any():
+        raise GaitError(f"return map: {STATUS[int(st[st != 0][0])]}")
+    return out.reshape(c.shape)
+
+
+def _stencil(step: float, order: int) -> tuple[FloatArray, FloatArray]:
+    """Offsets and weights of the central difference of the given order (2 or 4)."""
+    if order == 2:
+        return np.array([-1.0, 1.0]), np.array([-0.5, 0.5])
+    if order == 4:
+        return np.array([-2.0, -1.0, 1.0, 2.0]), np.array([1.0, -8.0, 8.0, -1.0]) / 12.0
+    raise ValueError(f"order must be 2 or 4, not {order}")
+
+
+def jacobians(chi: FloatArray, C: ArrayLike, D_X: ArrayLike, D_Y: ArrayLike, a: ArrayLike,
+              z0: ArrayLike, g: ArrayLike, *, step: float = 1e-5, order: int = 2,
+              steps: int = 8) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
+    """Batched central-difference Jacobians of the return map at ``K`` fixed points.
+
+    ``chi`` (3, K) the fixed points; the other arguments broadcast to (K,). The step in
+    coordinate ``i`` is ``step * max(1, |chi_i|)``. Returns ``(J (K, 3, 3), image (3, K) of
+    the fixed points, status (K,))``; all perturbed trajectories and the nominal one are
+    integrated in one batch of ``K (3 order + 1)``.
+    """
+    chi = np.asarray(chi, float).reshape(3, -1)
+    K = chi.shape[1]
+    params = [np.broadcast_to(np.asarray(v, float), (K,)) for v in (C, D_X, D_Y, a, z0, g)]
+    offsets, weights = _stencil(step, order)
+    n_off = offsets.size
+    hs = step * np.maximum(1.0, np.abs(chi))  # (3, K)
+    # columns: [nominal, (coordinate i, offset o)...] for every fixed point
+    m = 1 + 3 * n_off
+    P = np.repeat(chi, m, axis=1).reshape(3, K, m)
+    for i in range(3):
+        for o, off in enumerate(offsets):
+            P[i, :, 1 + i * n_off + o] += off * hs[i]
+    out, st = _map_batch(P.reshape(3, K * m), *(np.repeat(v, m) for v in params), steps)
+    out = out.reshape(3, K, m)
+    J = np.empty((K, 3, 3))
+    for i in range(3):
+        cols = out[:, :, 1 + i * n_off: 1 + (i + 1) * n_off]  # (3, K, n_off)
+        J[:, :, i] = (cols @ weights).T / hs[i][:, None]
+    status = st.reshape(K, m)
+    worst = np.where((status != 0).any(axis=1), status.max(axis=1), 0).astype(np.int8)
+    return J, out[:, :, 0], worst
+
+
+@dataclass(frozen=True, eq=False)
+class ReturnMapEigenvalues:
+    """The linearized Poincaré map at a periodic orbit's fixed point.
+
+    Attributes: ``jacobian`` (3, 3) in the coordinates ``COORDINATES``, ``eigenvalues`` (3,)
+    complex, sorted by decreasing magnitude, ``fixed_point`` ``chi*`` (3,), ``defect`` the
+    largest ``|P(chi*) - chi*|`` (how well ``chi*`` is a fixed point of the computed map),
+    ``step`` and ``order`` of the central differences.
+    """
+
+    jacobian: FloatArray
+    eigenvalues: NDArray[np.complex128]
+    fixed_point: FloatArray
+    defect: float
+    step: float
+    order: int
+
+    @property
+    def spectral_radius(self) -> float:
+        """The stability criterion ``delta`` = largest eigenvalue magnitude (Figs. 10–11)."""
+        return float(np.abs(self.eigenvalues).max())
+
+    @property
+    def stable(self) -> bool:
+        """All eigenvalues strictly inside the unit circle."""
+        return self.spectral_radius < 1.0
+
+
+def sorted_eigenvalues(J: FloatArray) -> NDArray[np.complex128]:
+    """Eigenvalues of each (…, 3, 3) Jacobian, sorted by decreasing magnitude."""
+    ev = np.linalg.eigvals(J).astype(complex)
+    idx = np.argsort(-np.abs(ev), axis=-1, kind="stable")
+    return np.take_along_axis(ev, idx, axis=-1)
+
+
+def return_map_eigenvalues(orbit: PeriodicOrbit, *, step: float = 1e-5, order: int = 2
+                           ) -> ReturnMapEigenvalues:
+    """Jacobian of the Poincaré return map of ``orbit`` by central differences, and its
+    eigenvalues (section IV-E).
+
+    ``step`` [-] the relative perturbation of each coordinate (the eigenvalues are flat over
+    roughly 1e-6..1e-3, ``tests/test_vlip_poincare.py``), ``order`` 2 (3-point) or 4
+    (5-point) central differences. Raises ``GaitError`` if a perturbed step is not regular.
+    """
+    step = check_range("step", step, 1e-10, 1e-1, open_low=False)
+    J, image, st = jacobians(orbit.fixed_point[:, None], orbit.C, orbit.D_X, orbit.D_Y, orbit.a,
+                             orbit.z0, orbit.g, step=step, order=order, steps=orbit.steps)
+    if st[0] != 0:
+        raise GaitError(f"return map near the orbit: {STATUS[int(st[0])]}")
+    return ReturnMapEigenvalues(J[0], sorted_eigenvalues(J[0]), orbit.fixed_point,
+                                float(np.abs(image[:, 0] - orbit.fixed_point).max()), step, order)
