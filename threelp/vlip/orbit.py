@@ -43,8 +43,13 @@ FloatArray = NDArray[np.float64]
 
 #: Extra status of the batched solver: Newton's method did not converge.
 NO_CONVERGENCE = 10
-REASONS = {**STATUS, NO_CONVERGENCE: "Newton's method on the periodicity conditions did not "
-            "converge (no periodic orbit near the initial guess)"}
+#: Extra status: the support-foot shift leaves ``|D_X|, |D_Y| < 1/2``.
+SHIFT_OUT_OF_RANGE = 11
+REASONS = {**STATUS,
+           NO_CONVERGENCE: "Newton's method on the periodicity conditions did not converge (no "
+           "periodic orbit near the initial guess)",
+           SHIFT_OUT_OF_RANGE: "the support-foot shift reaches |D_X| or |D_Y| = 1/2 (the CoM "
+           "would start beyond the stance foot)"}
 
 
 def lip_periodic_velocities(T: ArrayLike, z0: float, g: float = 9.81
@@ -204,15 +209,15 @@ def _evaluate(p: FloatArray, C: FloatArray, T: FloatArray, a: FloatArray, z0: Fl
 
 def solve_orbits(C: ArrayLike, T: ArrayLike, a: ArrayLike, z0: ArrayLike, g: ArrayLike = 9.81,
                  *, guess: ArrayLike | None = None, steps: int = 8, tol: float = 1e-11,
-                 max_iter: int = 25) -> tuple[FloatArray, FloatArray, NDArray[np.int16],
-                                              NDArray[np.int16]]:
+                 max_iter: int = 25, max_halvings: int = 6
+                 ) -> tuple[FloatArray, FloatArray, NDArray[np.int16], NDArray[np.int16]]:
     """Batched Newton solve of the periodicity conditions for ``K`` parameter sets.
 
     Returns ``(p, residual, iterations, status)`` with ``p = (D_X, D_Y, Xdot0, Ydot0)`` of
     shape (4, K) and ``status`` 0 on success (else a key of ``orbit.REASONS``). ``guess``
     (4, K) defaults to the 3D LIP solution. The Jacobian is by forward differences, computed
     in the same batch as the residual of each trial point; a step that does not decrease the
-    residual is halved (up to 6 times).
+    residual is halved (up to ``max_halvings`` times).
     """
     C, T, a, z0, g = (np.atleast_1d(np.asarray(v, float)) for v in (C, T, a, z0, g))
     C, T, a, z0, g = (np.ascontiguousarray(v) for v in np.broadcast_arrays(C, T, a, z0, g))
@@ -251,7 +256,7 @@ def solve_orbits(C: ArrayLike, T: ArrayLike, a: ArrayLike, z0: ArrayLike, g: Arr
         dx = dx[:, np.isfinite(dx).all(axis=0)]
         active[np.setdiff1d(idx, pending)] = False
         lam = 1.0
-        for _ in range(7):
+        for _ in range(max_halvings + 1):
             if pending.size == 0:
                 break
             trial = p[:, pending] + lam * dx
@@ -274,7 +279,61 @@ def solve_orbits(C: ArrayLike, T: ArrayLike, a: ArrayLike, z0: ArrayLike, g: Arr
     # the converged step must be a regular step (no earlier switch, forward motion)
     bad = (status == 0) & (raw != 0)
     status[bad] = raw[bad]
+    status[(status == 0) & ~((np.abs(p[0]) < 0.5) & (np.abs(p[1]) < 0.5))] = SHIFT_OUT_OF_RANGE
     return p, norm, iters, status
+
+
+def _continue(p: FloatArray, start: tuple[float, float], end: tuple[float, float], C: float,
+              z0: float, g: float, steps: int, budget: int = 14
+              ) -> tuple[FloatArray | None, FloatArray, NDArray[np.int16], NDArray[np.int16]]:
+    """Newton continuation of an orbit ``p`` (4, 1) at ``(T, a) = start`` along the segment
+    to ``end``; the parameter step grows after a success and halves after a failure. The
+    guess's velocities follow the 3D LIP's change with ``T``. Returns ``(p, residual,
+    iterations, status)`` at ``end`` (``p`` None on failure)."""
+    (T0, a0), (T1, a1) = start, end
+    res, st = np.zeros(1), np.full(1, NO_CONVERGENCE, np.int16)
+    done, ds, total = 0.0, 0.25, 0
+    while done < 1.0 and budget > 0:
+        budget -= 1
+        s = min(1.0, done + ds)
+        Tp, Ta = T0 + done * (T1 - T0), T0 + s * (T1 - T0)
+        guess = p.copy()
+        guess[2:, 0] += np.array(lip_periodic_velocities(Ta, z0, g)) - np.array(
+            lip_periodic_velocities(Tp, z0, g))
+        q, r, i, st = solve_orbits(C, Ta, a0 + s * (a1 - a0), z0, g, guess=guess, steps=steps,
+                                   max_iter=10, max_halvings=3)
+        total += int(i[0])
+        if st[0] == 0:
+            p, res, done, ds = q, r, s, ds * 1.5
+        else:
+            ds /= 2.0
+            if ds < 1.0 / 64.0:
+                break
+    it = np.full(1, total, np.int16)
+    return (p, res, it, st) if done >= 1.0 else (None, res, it, st)
+
+
+def _continuation(C: float, T: float, a: float, z0: float, g: float, steps: int
+                  ) -> tuple[FloatArray, FloatArray, NDArray[np.int16], NDArray[np.int16]]:
+    """Fallbacks when Newton from the 3D LIP guess fails: continuation in ``a`` from the LIP
+    at ``T``; then in ``a`` at a moderate ``T_ref`` (where the LIP guess is good) followed by
+    continuation in ``T`` (long steps, where the LIP barely crosses mid-step)."""
+    Xd, Yd = lip_periodic_velocities(T, z0, g)
+    lip = np.array([[0.0], [0.0], [float(Xd)], [float(Yd)]])
+    q, res, it, st = _continue(lip, (T, 0.0), (T, a), C, z0, g, steps)
+    if q is not None:
+        return q, res, it, st
+    T_ref = float(np.clip(T, 0.4, 0.8))
+    if T_ref != T:
+        Xd, Yd = lip_periodic_velocities(T_ref, z0, g)
+        lip = np.array([[0.0], [0.0], [float(Xd)], [float(Yd)]])
+        q, _, i1, _ = _continue(lip, (T_ref, 0.0), (T_ref, a), C, z0, g, steps)
+        if q is not None:
+            q, res, i2, st = _continue(q, (T_ref, a), (T, a), C, z0, g, steps, budget=14)
+            it = it + i1 + i2
+            if q is not None:
+                return q, res, it, st
+    return np.full((4, 1), np.nan), res, it, st
 
 
 def periodic_orbit(C: float, T: float, a: float = 0.0, z0: float = 0.7, *, g: float = 9.81,
@@ -286,8 +345,13 @@ def periodic_orbit(C: float, T: float, a: float = 0.0, z0: float = 0.7, *, g: fl
     ``solver='auto'`` uses the closed form of the 3D LIP when ``a == 0`` and Newton shooting
     otherwise; ``'shooting'`` always solves the boundary-value problem numerically (the test
     of the general solver against the closed form). ``guess`` = ``(D_X, D_Y, Xdot0, Ydot0)``
-    (default: the LIP solution). Raises ``ParameterError`` for out-of-range parameters and
-    ``GaitError`` (with the reason) if no periodic orbit is found.
+    (default: the 3D LIP solution, then continuation in ``a`` and ``T`` from it if Newton
+    fails). Raises ``ParameterError`` for out-of-range parameters and ``GaitError`` (with the
+    reason) if no periodic orbit is found.
+
+    Limits: single shooting over one step; for long steps (T beyond about 2.5 s at
+    z0 = 0.7 m) the return map is so expansive that Newton may fail to find an orbit that
+    exists (``GaitError`` says "not found", not "does not exist").
     """
     C, T, a, z0, g = check_orbit_parameters(C, T, a, z0, g)
     if solver not in ("auto", "shooting"):
@@ -299,9 +363,12 @@ def periodic_orbit(C: float, T: float, a: float = 0.0, z0: float = 0.7, *, g: fl
                              0, "closed form", steps)
     p, res, it, st = solve_orbits(C, T, a, z0, g, guess=None if guess is None else
                                   np.asarray(guess, float)[:, None], steps=steps)
+    if st[0] != 0 and guess is None:
+        p, res, it, st = _continuation(C, T, a, z0, g, steps)
     if st[0] != 0:
-        raise GaitError(f"no periodic VLIP orbit for C = {C:g}, T = {T:g} s, a = {a:g} m, "
-                        f"z0 = {z0:g} m: {REASONS[int(st[0])]}", "a" if a else "T", a or T)
+        raise GaitError(f"no periodic VLIP orbit found for C = {C:g}, T = {T:g} s, a = {a:g} m, "
+                        f"z0 = {z0:g} m (Newton from the 3D LIP and continuation in a and T): "
+                        f"{REASONS[int(st[0])]}", "a" if a else "T", a or T)
     D_X, D_Y, Xd, Yd = (float(v) for v in p[:, 0])
     m = SwitchingManifold(C, D_X, D_Y)
     zd = float(_switch_velocity(m, a, Xd, Yd))

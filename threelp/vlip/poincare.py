@@ -106,7 +106,7 @@ def _stencil(step: float, order: int) -> tuple[FloatArray, FloatArray]:
 
 
 def jacobians(chi: FloatArray, C: ArrayLike, D_X: ArrayLike, D_Y: ArrayLike, a: ArrayLike,
-              z0: ArrayLike, g: ArrayLike, *, step: float = 1e-5, order: int = 2,
+              z0: ArrayLike, g: ArrayLike, *, step: float = 1e-4, order: int = 4,
               steps: int = 8) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
     """Batched central-difference Jacobians of the return map at ``K`` fixed points.
 
@@ -173,14 +173,18 @@ def sorted_eigenvalues(J: FloatArray) -> NDArray[np.complex128]:
     return np.take_along_axis(ev, idx, axis=-1)
 
 
-def return_map_eigenvalues(orbit: PeriodicOrbit, *, step: float = 1e-5, order: int = 2
+def return_map_eigenvalues(orbit: PeriodicOrbit, *, step: float = 1e-4, order: int = 4
                            ) -> ReturnMapEigenvalues:
     """Jacobian of the Poincaré return map of ``orbit`` by central differences, and its
     eigenvalues (section IV-E).
 
-    ``step`` [-] the relative perturbation of each coordinate (the eigenvalues are flat over
-    roughly 1e-6..1e-3, ``tests/test_vlip_poincare.py``), ``order`` 2 (3-point) or 4
-    (5-point) central differences. Raises ``GaitError`` if a perturbed step is not regular.
+    ``step`` [-] the relative perturbation of each coordinate, ``order`` 4 (5-point stencil,
+    the default) or 2 (3-point). The eigenvalues are flat to 1e-7 for steps 1e-6..1e-3 with the
+    5-point stencil and 1e-6..1e-5 with the 3-point one (``tests/test_vlip_poincare.py``); the
+    5-point stencil costs the same (all perturbed steps are one batch) and keeps the error
+    below 1e-7 where eigenvalues nearly coincide (``lambda_L`` near 0 or 1, where the error
+    of a nearly defective matrix grows like the square root of the Jacobian's). Raises
+    ``GaitError`` if a perturbed step is not regular.
     """
     step = check_range("step", step, 1e-10, 1e-1, open_low=False)
     J, image, st = jacobians(orbit.fixed_point[:, None], orbit.C, orbit.D_X, orbit.D_Y, orbit.a,

@@ -1,0 +1,102 @@
+"""Hybrid simulation from perturbed states (Figs. 5, 18–20)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from threelp.errors import ParameterError
+from threelp.vlip import (
+    orbital_energies,
+    periodic_orbit,
+    return_map_eigenvalues,
+    simulate,
+    synchronization_measure,
+)
+
+g, z0 = 9.81, 0.7
+
+
+def test_lip_conserves_L_and_orbital_energies_within_every_step():
+    """Eqs. (36)–(37): conserved along the integrator's own states to 1e-9 for a = 0."""
+    sim = simulate(periodic_orbit(1.2, 0.6, 0.0, z0), (0.05, 0.03), steps=6)
+    assert sim.fell is None and sim.steps == 6
+    for path, L_end in zip(sim.paths, sim.L, strict=True):
+        n = path.nodes()
+        assert n.X.size >= 16
+        L = synchronization_measure(n.X, n.Y, n.Xdot, n.Ydot, z0)
+        Ex, Ey = orbital_energies(n.X, n.Y, n.Xdot, n.Ydot, z0)
+        assert np.ptp(L) < 1e-9 and np.ptp(Ex) < 1e-9 and np.ptp(Ey) < 1e-9
+        assert L[-1] == pytest.approx(L_end, abs=1e-12)
+    assert np.ptp(sim.L) > 1e-3  # ... while it does change from step to step
+
+
+def test_vlip_does_not_conserve_L():
+    sim = simulate(periodic_orbit(1.2, 0.6, 0.03, z0), (0.05, 0.03), steps=1)
+    n = sim.paths[0].nodes()
+    assert np.ptp(synchronization_measure(n.X, n.Y, n.Xdot, n.Ydot, z0)) > 1e-3
+
+
+@pytest.mark.parametrize("a", [0.0, 0.02])
+def test_unperturbed_start_stays_on_the_orbit(a):
+    o = periodic_orbit(1.1, 0.7, a, z0)
+    sim = simulate(o, (0.0, 0.0), steps=8)
+    assert np.abs(sim.error).max() < 1e-9
+    assert np.abs(sim.duration - o.T).max() < 1e-9
+    # footholds one step length and width apart, alternating sides
+    d = np.diff(sim.footholds, axis=0)
+    assert np.allclose(d[:, 0], sim.S, atol=1e-9)
+    assert np.allclose(np.abs(d[:, 1]), sim.D, atol=1e-9) and np.all(d[1:, 1] * d[:-1, 1] < 0)
+    assert np.ptp(sim.kinetic_energy) < 1e-9
+
+
+def test_vlip_converges_at_the_rate_of_the_largest_eigenvalue():
+    """Self-stabilization (section IV-E): the error shrinks by delta per step asymptotically."""
+    o = periodic_orbit(1.1, 0.7, 0.02, z0)
+    delta = return_map_eigenvalues(o).spectral_radius
+    sim = simulate(o, (0.01, 0.005), steps=40)
+    e = np.linalg.norm(sim.error, axis=1)
+    assert e[-1] < 0.1 * e[0]
+    rate = (e[-1] / e[-11]) ** 0.1
+    assert rate == pytest.approx(delta, abs=5e-3)
+
+
+def test_fig5_lip_synchronizes_to_a_different_periodic_gait():
+    """Fig. 5, C = 1.2 and 1.45 (inside eq. 45 for T = 0.6): L -> 0 and the motion converges
+    to a periodic LIP motion (Xdot Ydot = -g/(4 z0) at the start) of another velocity;
+    C = 0.95 (outside) does not synchronize."""
+    w2 = g / z0
+    for C in (1.2, 1.45):
+        sim = simulate(periodic_orbit(C, 0.6, 0.0, z0), (0.02, 0.02), steps=40)
+        assert abs(sim.L[-1]) < 1e-6 * abs(sim.L[0])
+        Xd, Yd = sim.Xdot[-1], -sim.Ydot[-1]  # start of the next step
+        assert Xd * Yd == pytest.approx(-w2 / 4, abs=1e-6)
+        assert abs(Xd - periodic_orbit(C, 0.6).Xdot0) > 1e-3  # the gait velocity moved
+    sim = simulate(periodic_orbit(0.95, 0.6, 0.0, z0), (0.02, 0.02), steps=10)
+    assert abs(sim.L[-1]) > 2 * abs(sim.L[0])
+
+
+def test_world_com_path_is_continuous_across_support_changes():
+    sim = simulate(periodic_orbit(1.3, 0.7, 0.02, z0), (0.03, -0.02), steps=5, S=0.4, D=0.2)
+    t, p = sim.com(samples_per_step=20)
+    assert t.shape == (100,) and p.shape == (100, 3)
+    ends = np.arange(19, 99, 20)
+    assert np.abs(p[ends + 1] - p[ends]).max() < 1e-6  # end of step k = start of step k+1
+    assert np.all(np.diff(t) >= 0)
+    assert np.all(np.diff(p[:, 0]) >= 0) and p[-1, 0] > p[0, 0] + 4 * 0.4 * 0.9  # forward
+
+
+def test_falls_are_reported_not_returned_as_nan():
+    sim = simulate(periodic_orbit(1.1, 0.7, 0.02, z0), (-1.5, 0.0), steps=5)
+    assert sim.fell is not None and "falls back" in sim.fell
+    assert sim.steps == 0 and not np.isnan(sim.X).any()
+
+
+def test_bad_perturbation_raises():
+    o = periodic_orbit(1.1, 0.7)
+    with pytest.raises(ParameterError):
+        simulate(o, (0.1,), steps=3)
+    with pytest.raises(ParameterError):
+        simulate(o, (0.1, float("nan")), steps=3)
+    with pytest.raises(ParameterError):
+        simulate(o, (0.1, 0.0), steps=0)
