@@ -12,6 +12,19 @@ foot, then one step of eq. (25) to the ellipse.
 For the 3D LIP (``a = 0``) the map does not depend on ``X-`` (structural eigenvalue 0), the
 orbital energy direction gives the eigenvalue 1 and the synchronization measure the
 eigenvalue ``lambda_L`` of eq. (42) (Razavi et al.; seed 002 appendix, eqs. 64–91).
+
+Interpretation notes (checked numerically in ``tests/test_vlip_poincare.py``):
+
+- Eq. (40) prints ``-lambda_L`` on the diagonal while eq. (42) defines ``lambda_L`` as
+  ``L_{i+1}/L_i``. With ``L`` measured in each step's stance frame (whose lateral axis
+  flips at every support change, eq. 26) the eigenvalue is ``+lambda_L`` of eq. (42); in a
+  world-fixed lateral axis ``L`` changes sign every step and the ratio is ``-lambda_L``,
+  which is how we read eq. (40). The numerical eigenvalues match eq. (42) to 1e-7.
+- For ``a > 0`` the paper speaks of "the two non-null eigenvalues" (Fig. 9a). Here the third
+  eigenvalue is small but not zero (|e3| ~ 1e-4 .. 1e-3 for a = 0.005 .. 0.05 at C = 1.1,
+  T = 0.7): the pre-impact vertical velocity ``-a grad S_a . (Xdot, Ydot)`` depends on where
+  on the ellipse the switch happens, and it enters the next step through the angular momenta
+  and the ``z_cor`` slope. Only the structural zero of the 3D LIP is exact.
 """
 
 from __future__ import annotations
@@ -47,7 +60,8 @@ def lambda_L(C: ArrayLike, T: ArrayLike, z0: float = 0.7, g: float = 9.81) -> Fl
     ``lambda_L = (Ydot0 - Xdot0)(C Ydot0 + Xdot0) / ((Xdot0 + Ydot0)(Xdot0 - C Ydot0))`` with
     the periodic velocities of ``lip_periodic_velocities(T, z0)``: the ratio ``L_{i+1}/L_i``
     of the synchronization measure (eq. 37) from step to step, with ``L`` measured in each
-    step's stance frame. Zero for ``C = -Xdot0/Ydot0`` (eq. 43), ``-1`` at ``C = 1`` and ``+1``
+    step's stance frame (see the module notes on the sign printed in eq. 40). Zero for
+    ``C = -Xdot0/Ydot0`` (eq. 43), ``-1`` at ``C = 1`` and ``+1``
     at ``C = (Xdot0/Ydot0)^2``.
     """
     Xd, Yd = lip_periodic_velocities(T, z0, g)

@@ -10,6 +10,10 @@ eigenvalue of the 3D LIP (the gait velocity is not controlled, Fig. 5), or diver
 World frame (for the footholds and the CoM path): ``x`` forward, ``z`` up, the first stance
 foot at the origin with the CoM on its ``+y`` side; each support change moves the foot to
 the landing point of the swing foot and flips the lateral axis (eq. 26).
+
+The kinetic energy is the physical one per unit mass, which needs ``S`` and ``D``; the
+coordinate ``K_k`` of eq. (40) is some kinetic energy at the end of step ``k`` (the OCR does
+not say in which units) — eigenvalues do not depend on that choice.
 """
 
 from __future__ import annotations
