@@ -1,0 +1,273 @@
+"""Time-projection control (seed 001 sec. 3, DESIGN.md "Time-projection control").
+
+Poincaré section at the start of each stride (double support begins).  The error
+
+    E = [x1 - X2 (2), x1 - X3 (2), x1dot (2)] - (the same of the periodic gait)
+
+(the feet are at rest when a stride starts, so ``X2dot`` of DESIGN.md's ``E`` is zero
+there and is left out) evolves over a stride with a change ``dU`` of the inputs,
+eqs. (11)–(14):
+
+    E8[k+1] = A_hat E[k] + B_hat dU[k],   C_hat E8[k+1] = 0,
+
+``E8`` adding the swing-foot velocity at touch-down, which ``C_hat`` sets to zero.  The
+swing-hip ramps are eliminated by that constraint; DLQR (``threelp.dlqr``) runs on the
+rest with state weights ``diag(1/h1^2 x4, 1/(h1 g) x2)`` and input weights
+``1 / (M g)^2 * 10^input_cost`` on the swing-hip constants.
+
+Inputs.  DESIGN.md lists the swing-hip torques only.  With them alone a 50 N push over
+a whole stride cannot be recovered inside the 1.0 h1 step-length limit by *any*
+controller (a linear programme over six strides with the push known in advance needs a
+0.47 m longer step, ``tests/threelp/test_control.py``), so the stance-ankle constant and
+ramp (CoP modulation, seed 000 eq. (42)) are inputs too, weighted so that a CoP shift
+of a tenth of the foot costs like a hip torque of ``M g x 0.1 m``, and bounded by the
+foot (``Walker`` clips the CoP to the foot).  ``ankle=False`` gives the hip-only design.
+
+Continuous time projection, eq. (18), at stride time ``t``:
+
+1. the measured pelvis error (``x1 - X3`` and ``x1dot``, 4 rows of ``e(t)``) is projected
+   back through the closed-loop error flow ``e(t) = (A_e(t) - B_e(t) K) E`` to an
+   equivalent stride-start error ``E`` (the trailing foot's start error is known);
+   the time-projected correction is ``dU_tp = -K E``;
+2. that correction assumed it had acted since the stride start; the inputs applied from
+   now on are chosen so the next stride-start error reaches the same ``A_cl E``, staying
+   as close to ``dU_tp`` as the DLQR input weights ask (a small least-squares problem).
+
+Without disturbance since the stride start both steps are exact and give the discrete
+DLQR correction, and zero error gives zero correction; after a push the correction acts
+with the authority the remaining stride has, so recovery starts at once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from threelp.dlqr import ControlError, dlqr
+from threelp.errors import check_range
+from threelp.flow import StrideFlow, stride_flow
+from threelp.gait import Gait
+from threelp.symmetry import T
+
+__all__ = ["ANKLE_COLUMNS", "HIP_COLUMNS", "M_E", "M_HAT", "ControlError", "TimeProjection",
+           "mirror_Q", "mirror_R"]
+
+# Rows of e = M_E Q: x1 - X2 (2), x1 - X3 (2), X2dot (2), x1dot (2).
+M_E = np.zeros((8, 12))
+M_E[0, 2] = M_E[1, 3] = M_E[2, 2] = M_E[3, 3] = 1.0
+M_E[0, 0] = M_E[1, 1] = M_E[2, 4] = M_E[3, 5] = -1.0
+M_E[4, 6] = M_E[5, 7] = M_E[6, 8] = M_E[7, 9] = 1.0
+# M_HAT E (E = [x1 - X2, x1 - X3, x1dot]): the state perturbation with the stance foot fixed.
+M_HAT = np.zeros((12, 6))
+M_HAT[2, 2] = M_HAT[3, 3] = 1.0  # x1
+M_HAT[0, 2] = M_HAT[1, 3] = 1.0  # X2 = x1 - (x1 - X2)
+M_HAT[0, 0] = M_HAT[1, 1] = -1.0
+M_HAT[8, 4] = M_HAT[9, 5] = 1.0  # x1dot
+E_ROWS = (0, 1, 2, 3, 6, 7)  # E inside e (8)
+O_E = np.diag([1.0, -1, 1, -1, 1, -1, 1, -1])
+for _m in (M_E, M_HAT, O_E):
+    _m.setflags(write=False)
+
+_MIRROR_Q = np.array([1.0, -1] * 6)
+_MIRROR_R = np.array([1.0, -1, 1, -1, 1, -1, 1, -1, 1, -1, 1, -1, -1])
+
+
+def mirror_Q(Q: np.ndarray) -> np.ndarray:
+    """``y -> -y`` of a state (the other side's stride in the right-stance frame)."""
+    return Q * _MIRROR_Q
+
+
+def mirror_R(R: np.ndarray) -> np.ndarray:
+    """Lateral entries and ``d`` negated."""
+    return R * _MIRROR_R
+
+
+HOLD_FRACTION = 0.9  # hip corrections freeze in the last 10 % of single support
+HIP_COLUMNS = (0, 1, 4, 5)  # U_h sag, U_h lat, V_h sag, V_h lat inside R
+ANKLE_COLUMNS = (2, 3, 6, 7)  # U_a sag, U_a lat, V_a sag, V_a lat
+_FREE = (0, 1, 2, 3, 6, 7)  # inputs left after the landing constraint fixes V_h
+_NM = np.zeros((6, 4))  # E from the unknown pelvis error [dx1 (2), dx1dot (2)]
+_NM[0, 0] = _NM[1, 1] = _NM[2, 0] = _NM[3, 1] = _NM[4, 2] = _NM[5, 3] = 1.0
+_COM_ROWS = [2, 3, 6, 7]
+
+
+@dataclass(frozen=True)
+class TimeProjection:
+    """DLQR gains and time projection of a periodic ``gait`` (right-stance frame).
+
+    ``K`` (8 x 6) maps ``E`` to corrections of all eight ``U, V`` entries of ``R``
+    (``dR[:8] = -K E``); with ``ankle=False`` its ankle rows are zero.
+    """
+
+    gait: Gait
+    input_cost: float
+    ankle: bool
+    K: np.ndarray = field(repr=False)
+    A_cl: np.ndarray = field(repr=False)  # closed-loop stride map of E (6 x 6)
+    weights: np.ndarray = field(repr=False)  # (8,) rows of e
+    input_weights: np.ndarray = field(repr=False)  # (8,) DLQR weights of dR[:8]
+    A_hat: np.ndarray = field(repr=False)  # (8, 6)
+    B_hat: np.ndarray = field(repr=False)  # (8, 8)
+    cop_limits: tuple[float, float] | None = None  # ankle torque bounds [N m] (sag, lat)
+
+    @classmethod
+    def design(cls, gait: Gait, input_cost: float = 0.0, *, ankle: bool = True
+               ) -> TimeProjection:
+        """Solve the constrained DLQR of eqs. (13)–(14) for ``gait`` (``input_cost`` -4..4)."""
+        input_cost = check_range("input_cost", input_cost, -4.0, 4.0, "log10")
+        model = gait.model
+        h1, g, mass = model.body.h1, model.gravity, model.body.mass
+        flow = stride_flow(model, gait.t_ds, gait.t_ss)
+        A, B, _ = flow.transition(gait.t_stride)
+        A_hat = O_E @ M_E @ T @ A @ M_HAT  # (8, 6)
+        B_hat = O_E @ M_E @ T @ B[:, :8]  # (8, 8): all U, V entries
+        C_hat = np.zeros((2, 8))
+        C_hat[0, 4] = C_hat[1, 5] = 1.0
+        free = list(_FREE) if ankle else [0, 1]
+        BF, BV = B_hat[:, free], B_hat[:, [4, 5]]
+        G = C_hat @ BV
+        if abs(np.linalg.det(G)) < 1e-14 * max(1.0, np.abs(G).max()) ** 2:
+            raise ControlError("swing-hip ramps cannot stop the swing foot for this gait")
+        Gi = np.linalg.inv(G)
+        At = A_hat - BV @ Gi @ C_hat @ A_hat
+        Bt = BF - BV @ Gi @ C_hat @ BF
+        rows = list(E_ROWS)
+        Q = np.diag([1 / h1**2] * 4 + [1 / (h1 * g)] * 2)
+        scale = 10.0**input_cost
+        hip_w = 1.0 / (mass * g) ** 2
+        cop = 0.1 * model.body.foot_length  # CoP shift [m] that costs like M g x 0.1 m
+        ankle_w = 1.0 / (model.normal_load * cop / 0.1) ** 2
+        wts = np.array([hip_w, hip_w, ankle_w, ankle_w, hip_w, hip_w, ankle_w, ankle_w])
+        Rw = np.diag(wts[free]) * scale
+        KF, _, _ = dlqr(At[rows], Bt[rows], Q, Rw)
+        KV = Gi @ C_hat @ (A_hat - BF @ KF)
+        K = np.zeros((8, 6))
+        K[free] = KF
+        K[[4, 5]] = KV
+        A_cl = (At - Bt @ KF)[rows]
+        w = np.array([1 / h1] * 4 + [1 / math.sqrt(h1 * g)] * 4)
+        for a in (K, A_cl, w, A_hat, B_hat):
+            a.setflags(write=False)
+        N, L = model.normal_load, model.body.foot_length
+        limits = (0.5 * L * N, 0.2 * L * N) if ankle else None
+        return cls(gait, input_cost, ankle, K, A_cl, w, wts * scale, A_hat, B_hat, limits)
+
+    @property
+    def flow(self) -> StrideFlow:
+        return stride_flow(self.gait.model, self.gait.t_ds, self.gait.t_ss)
+
+    def eigenvalues(self) -> np.ndarray:
+        """Closed-loop stride-map eigenvalues (all strictly inside the unit circle)."""
+        return np.linalg.eigvals(self.A_cl)
+
+    def discrete(self, E: np.ndarray) -> np.ndarray:
+        """The discrete DLQR correction ``dR[:8] = -K E`` at the stride start."""
+        return -self.K @ E
+
+    def error(self, Q: np.ndarray, t: float, G: np.ndarray | None = None) -> np.ndarray:
+        """``e(t) = M_e (Q - Qbar(t))`` (8) of a right-stance-frame state ``Q`` at stride time t."""
+        if G is None:
+            G = self.flow.map(t)
+        ybar = np.concatenate([self.gait.Q0, self.gait.R, [1.0]])
+        return M_E @ (Q - G @ ybar)
+
+    def project(self, e: np.ndarray, t: float, foot: np.ndarray | None = None,
+                G: np.ndarray | None = None) -> np.ndarray:
+        """Equivalent stride-start error ``E`` (6) of the measured ``e`` (8) at time ``t``.
+
+        ``foot`` is the trailing foot's error ``X2 - X3`` at the stride start (default
+        zero); the pelvis part of ``E`` solves the pelvis rows of ``e(t)``, eq. (18).
+        """
+        if G is None:
+            G = self.flow.map(t)
+        Ae = M_E @ G[:, :12] @ M_HAT
+        Be = M_E @ G[:, 12:20]
+        Phi = (Ae - Be @ self.K)[_COM_ROWS]
+        Ek = np.zeros(6)
+        if foot is not None:
+            Ek[0:2] = -np.asarray(foot)
+        u = np.linalg.solve(Phi @ _NM, e[_COM_ROWS] - Phi @ Ek)
+        return Ek + _NM @ u
+
+    def correction(self, Q: np.ndarray, t: float, foot: np.ndarray | None = None,
+                   current: np.ndarray | None = None) -> np.ndarray:
+        """Correction ``dR[:8]`` [N m] of ``U, V`` from stride time ``t`` [s] on.
+
+        ``Q`` is the measured state (right-stance frame), ``foot`` the trailing foot's
+        stride-start error, ``current`` the correction in force (kept for the hip in
+        the last 10 % of single support, where the hip has no authority left).
+        """
+        g = self.gait
+        G = self.flow.map(t)
+        E = self.project(self.error(Q, t, G), t, foot, G)
+        dU_tp = -self.K @ E
+        if t <= 0.0:
+            return dU_tp
+        late = t > g.t_ds + HOLD_FRACTION * g.t_ss
+        if late and current is None:
+            return dU_tp
+        # Inputs from t on that reach the virtual next error A_cl E (step 2 above).
+        Phi = self.flow.map(g.t_stride, t)
+        a = O_E @ M_E @ T @ (Phi @ np.concatenate([Q, g.R, [1.0]]) - g.state(g.t_stride))
+        b = O_E @ M_E @ T @ Phi[:, 12:20]
+        rows = list(E_ROWS)
+        target = self.A_cl @ E
+        sw = self.weights[rows]
+        hip_free = not late
+        out = np.zeros(8) if current is None else np.asarray(current, dtype=float).copy()
+        free = ([0, 1] if hip_free else []) + ([2, 3, 6, 7] if self.ankle else [])
+        if not free:
+            return out
+        if hip_free:  # V_h keeps the landing velocity at zero: eliminate it
+            bV = b[:, [4, 5]]
+            Gi = np.linalg.inv(bV[4:6])
+            aa = a - bV @ Gi @ a[4:6]
+            bb = b[:, free] - bV @ Gi @ b[4:6][:, free]
+        else:
+            fixed = [0, 1, 4, 5]
+            aa = a + b[:, fixed] @ out[fixed]
+            bb = b[:, free]
+        rw = np.sqrt(self.input_weights[free])
+        M = np.vstack([bb[rows] * sw[:, None], np.diag(rw)])
+        r = np.concatenate([(target - aa[rows]) * sw, rw * dU_tp[free]])
+        lo, hi = self._bounds(free)
+        out[free] = _box_lstsq(M, r, lo, hi)
+        if hip_free:
+            out[[4, 5]] = -Gi @ (a[4:6] + b[4:6][:, free] @ out[free])
+        return out
+
+    def _bounds(self, free: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """Box on the free corrections: ankle constants keep the single-support start CoP
+        inside the foot (``+-l/2`` sagittal, ``+-0.2 l`` lateral); ramps are left free
+        here and clipped with the end CoP by the caller."""
+        lo = np.full(len(free), -np.inf)
+        hi = np.full(len(free), np.inf)
+        if self.cop_limits is None:
+            return lo, hi
+        R = self.gait.R
+        for i, j in enumerate(free):
+            if j in (2, 3):
+                half = self.cop_limits[j - 2]
+                lo[i], hi[i] = -half - R[j], half - R[j]
+        return lo, hi
+
+
+def _box_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``argmin |M x - r|`` with ``lo <= x <= hi`` by a few active-set passes (small, exact
+    when no bound is active)."""
+    n = M.shape[1]
+    x = np.linalg.lstsq(M, r, rcond=None)[0]
+    fixed = np.zeros(n, dtype=bool)
+    for _ in range(n):
+        viol = ~fixed & ((x < lo - 1e-12) | (x > hi + 1e-12))
+        if not viol.any():
+            break
+        x[viol] = np.clip(x[viol], lo[viol], hi[viol])
+        fixed |= viol
+        if fixed.all():
+            break
+        rest = ~fixed
+        x[rest] = np.linalg.lstsq(M[:, rest], r - M[:, fixed] @ x[fixed], rcond=None)[0]
+    return x
