@@ -1,0 +1,1 @@
+"""walk3lp web app (viser)."""

@@ -1,0 +1,1 @@
+"""Side panels of the web app (VLIP/HZD, analysis)."""
