@@ -1,0 +1,712 @@
+"""The VLIP/HZD side panel: seed 002's self-synchronizing, self-stabilizing 3D pendulum.
+
+A tab of the walk3lp app (``VlipPanel(server, tab)``) with
+
+- controls: the ellipse parameter ``C`` [-], the height-oscillation amplitude ``a`` [m]
+  (eq. 46), the step duration ``T`` [s], the nominal CoM height ``z0`` [m], the step length
+  ``S`` and width ``D`` [m] (display and kinetic energy only: the normalized dynamics do not
+  depend on them); a push (velocity change ``(dXdot, dYdot)`` [1/s] at the next support
+  change) and a stability map of ``C`` x ``T`` or ``C`` x ``a`` computed in a background
+  thread (progress bar, cancellable);
+- plots: the CoM top view with footholds and the switching ellipse (Fig. 5 left), the
+  Poincaré section of successive pre-impact states (Fig. 5 right), the synchronization
+  measure ``L`` of eq. (37) and the kinetic energy per step, the return-map eigenvalues
+  against the unit circle, and the stability contour map with the 3D LIP bounds
+  ``1 < C < (Xdot0/Ydot0)^2`` of eq. (45);
+- in the 3D scene under ``/vlip/...``: the VLIP walker — point mass, telescoping legs, the
+  massless swing foot following its virtual constraints (eqs. 32–34), the switching ellipse
+  on the ground — placed beside the 3LP skeleton (``anchor``, default ``y = +1.5`` m).
+
+Threading: GUI callbacks only set flags. A worker thread computes orbits, eigenvalues,
+simulations and plot images; a second thread computes stability maps. ``update(dt)``, called
+by the app's display loop, advances the walker along precomputed step paths (spline
+evaluation only) and pushes finished results to the GUI, so it stays cheap.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import viser
+from numpy.typing import NDArray
+
+from threelp.errors import ThreeLPError
+from threelp.vlip import (
+    PeriodicOrbit,
+    ReturnMapEigenvalues,
+    Simulation,
+    StabilityMap,
+    SwingFoot,
+    lambda_L,
+    periodic_orbit,
+    return_map_eigenvalues,
+    simulate,
+    stability_map,
+    synchronization_interval,
+)
+
+__all__ = ["VlipPanel"]
+
+FloatArray = NDArray[np.float64]
+
+#: Steps simulated per walker chunk (the plots show the current chunk).
+CHUNK_STEPS = 30
+#: Image size of the matplotlib plots [px].
+PLOT_SIZE = (420, 330)
+
+
+@dataclass(frozen=True)
+class Params:
+    """The panel's parameters: ``C`` [-], ``a`` [m], ``T`` [s], ``z0`` [m], ``S``, ``D`` [m]."""
+
+    C: float = 1.1
+    a: float = 0.02
+    T: float = 0.7
+    z0: float = 0.7
+    S: float = 0.3
+    D: float = 0.15
+
+
+@dataclass
+class Chunk:
+    """A stretch of walking: a ``Simulation`` placed in the world.
+
+    ``base`` (2,) world ``(x, y)`` of the simulation's first stance foot [m]; ``flip`` +1 or
+    -1, the world sign of the simulation's ``y`` axis; ``swing`` the swing-foot constraints
+    of each step; ``t0`` [s] panel time at which the chunk starts.
+    """
+
+    sim: Simulation
+    base: FloatArray
+    flip: float
+    swing: list[SwingFoot]
+    t0: float
+
+    @property
+    def end_time(self) -> float:
+        if self.sim.steps == 0:
+            return self.t0
+        return self.t0 + float(self.sim.start[-1] + self.sim.duration[-1])
+
+    def world(self, k: int, xyz: FloatArray) -> FloatArray:
+        """Stance-frame metric points (n, 3) of step ``k`` -> world (n, 3) [m]."""
+        sim = self.sim
+        lat = self.flip * sim.lateral[k]
+        out = np.empty_like(xyz)
+        out[:, 0] = self.base[0] + sim.footholds[k, 0] + xyz[:, 0]
+        out[:, 1] = self.base[1] + self.flip * sim.footholds[k, 1] + lat * xyz[:, 1]
+        out[:, 2] = xyz[:, 2]
+        return out
+
+
+@dataclass
+class Analysis:
+    """What the worker computed for one parameter set (or one push)."""
+
+    params: Params
+    orbit: PeriodicOrbit | None
+    eig: ReturnMapEigenvalues | None
+    chunk: Chunk | None
+    images: dict[str, np.ndarray] = field(default_factory=dict)
+    per_step: tuple[FloatArray, FloatArray, FloatArray] | None = None
+    message: str = ""
+
+
+def _figure(size: tuple[int, int] = PLOT_SIZE) -> tuple[Any, Any]:
+    """A thread-safe Agg figure (no pyplot state) of ``size`` pixels."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(size[0] / 100, size[1] / 100), dpi=100)
+    FigureCanvasAgg(fig)
+    return fig, fig.add_subplot(1, 1, 1)
+
+
+def _render(fig: Any) -> np.ndarray:
+    """RGB uint8 image of an Agg figure."""
+    fig.tight_layout()
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    return img
+
+
+def _blank(text: str, size: tuple[int, int] = PLOT_SIZE) -> np.ndarray:
+    fig, ax = _figure(size)
+    ax.axis("off")
+    ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True, fontsize=9)
+    return _render(fig)
+
+
+class VlipPanel:
+    """The VLIP/HZD tab. ``update(dt)`` every display frame, ``close()`` at shutdown."""
+
+    def __init__(self, server: viser.ViserServer, tab: Any) -> None:
+        self.server = server
+        self.anchor = np.array([0.0, 1.5, 0.0])
+        self._params = Params()
+        self._time = 0.0
+        self._chunk: Chunk | None = None
+        self._next_chunk: Chunk | None = None
+        self._analysis: Analysis | None = None
+        self._results: queue.Queue[Analysis | Chunk] = queue.Queue()
+        self._jobs: queue.Queue[tuple[str, Any]] = queue.Queue()
+        self._closed = threading.Event()
+        self._map_cancel = threading.Event()
+        self._map_thread: threading.Thread | None = None
+        self._map_progress = 0.0
+        self._map_result: StabilityMap | None = None
+        self._map_image: np.ndarray | None = None
+        self._map_status = ""
+        self._map_lock = threading.Lock()
+        self._extend_requested = False
+        self._params_dirty = True
+        self._push_pending: tuple[float, float] | None = None
+        self._fell_at: float | None = None
+        self._step = -1
+
+        with tab:
+            self.gui_C = server.gui.add_slider("C (ellipse)", 0.9, 2.5, 0.01, 1.1,
+                                               hint="switching ellipse parameter, eqs. 29-31")
+            self.gui_a = server.gui.add_slider("a [m]", 0.0, 0.05, 0.001, 0.02,
+                                               hint="CoM height oscillation amplitude, eq. 46")
+            self.gui_T = server.gui.add_slider("T [s]", 0.4, 1.0, 0.01, 0.7,
+                                               hint="step duration")
+            self.gui_z0 = server.gui.add_slider("z0 [m]", 0.4, 1.2, 0.01, 0.7,
+                                                hint="nominal CoM height")
+            self.gui_S = server.gui.add_slider("S [m]", 0.1, 0.8, 0.01, 0.3,
+                                               hint="step length (display, energy)")
+            self.gui_D = server.gui.add_slider("D [m]", 0.05, 0.4, 0.01, 0.15,
+                                               hint="step width (display, energy)")
+            self.gui_push = server.gui.add_vector2("push dXdot, dYdot [1/s]", (0.1, 0.05),
+                                                   step=0.01)
+            self.gui_perturb = server.gui.add_button("Perturb")
+            self.gui_info = server.gui.add_markdown("computing ...")
+            self.gui_top = server.gui.add_image(_blank("CoM top view"), label="CoM top view")
+            self.gui_section = server.gui.add_image(_blank("Poincaré section"),
+                                                    label="Poincaré section")
+            self.gui_per_step = server.gui.add_uplot(
+                (np.zeros(2), np.zeros(2), np.zeros(2)),
+                ({"label": "step"},
+                 {"label": "L [1/s^2]", "stroke": "#1f77b4", "scale": "L"},
+                 {"label": "KE [J/kg]", "stroke": "#d62728", "scale": "E"}),
+                title="synchronization measure L and kinetic energy per step",
+                scales={"x": {"time": False}, "L": {"auto": True}, "E": {"auto": True}},
+                axes=({}, {"scale": "L", "label": "L"},
+                      {"scale": "E", "side": 1, "label": "KE", "grid": {"show": False}}),
+                aspect=1.6)
+            self.gui_eig = server.gui.add_image(_blank("eigenvalues"), label="eigenvalues")
+            with server.gui.add_folder("Stability map"):
+                self.gui_map_axis = server.gui.add_dropdown(
+                    "axes", ("C x T (fixed a)", "C x a (fixed T)"),
+                    initial_value="C x T (fixed a)")
+                self.gui_map_n = server.gui.add_slider("grid points per axis", 4, 40, 1, 12)
+                self.gui_map_go = server.gui.add_button("Compute stability map")
+                self.gui_map_cancel = server.gui.add_button("Cancel", disabled=True)
+                self.gui_map_bar = server.gui.add_progress_bar(0.0, animated=False)
+                self.gui_map_info = server.gui.add_markdown("")
+                self.gui_map = server.gui.add_image(_blank("press Compute"),
+                                                    label="max |eigenvalue|")
+
+        for h in (self.gui_C, self.gui_a, self.gui_T, self.gui_z0, self.gui_S, self.gui_D):
+            h.on_update(self._on_params)
+        self.gui_perturb.on_click(self._on_perturb)
+        self.gui_map_go.on_click(lambda _: self.start_stability_map())
+        self.gui_map_cancel.on_click(lambda _: self.cancel_stability_map())
+
+        scene = server.scene
+        self._root = scene.add_frame("/vlip", show_axes=False, position=tuple(self.anchor))
+        self._com = scene.add_icosphere("/vlip/com", radius=0.05, color=(230, 120, 30))
+        z = np.zeros((2, 2, 3))
+        self._legs = scene.add_line_segments(
+            "/vlip/legs", z, np.array([[[40, 40, 40]] * 2, [[120, 120, 220]] * 2], np.uint8),
+            thickness=0.012)
+        self._swing_foot = scene.add_icosphere("/vlip/swing_foot", radius=0.02,
+                                               color=(60, 60, 200))
+        self._stance_foot = scene.add_icosphere("/vlip/stance_foot", radius=0.02,
+                                                color=(40, 40, 40))
+        self._ellipse = scene.add_line_segments("/vlip/ellipse", np.zeros((1, 2, 3)),
+                                                (200, 40, 40), thickness=0.006)
+        self._trail = scene.add_line_segments("/vlip/com_path", np.zeros((1, 2, 3)),
+                                              (230, 120, 30), thickness=0.004)
+        self._footholds = scene.add_point_cloud("/vlip/footholds", np.zeros((1, 3)),
+                                                (60, 60, 60), point_size=0.03)
+
+        self._worker = threading.Thread(target=self._work, name="vlip-panel", daemon=True)
+        self._worker.start()
+
+    # -- callbacks: flags only -----------------------------------------------------------
+    def _on_params(self, _: Any) -> None:
+        self._params_dirty = True
+
+    def _on_perturb(self, _: Any) -> None:
+        v = self.gui_push.value
+        self._push_pending = (float(v[0]), float(v[1]))
+
+    # -- the display loop ----------------------------------------------------------------
+    def read_params(self) -> Params:
+        """The parameters currently set in the GUI."""
+        return Params(float(self.gui_C.value), float(self.gui_a.value),
+                      float(self.gui_T.value), float(self.gui_z0.value),
+                      float(self.gui_S.value), float(self.gui_D.value))
+
+    def update(self, dt: float) -> None:
+        """Advance the walker by ``dt`` [s] and push any finished results to the GUI."""
+        if self._closed.is_set():
+            return
+        if not (math.isfinite(dt) and dt >= 0.0):
+            dt = 0.0
+        if self._params_dirty:
+            self._params_dirty = False
+            self._params = self.read_params()
+            self._jobs.put(("params", self._params))
+        if self._push_pending is not None and self._chunk is not None:
+            push, self._push_pending = self._push_pending, None
+            self._jobs.put(("push", (self._chunk, self._time, push)))
+        self._drain_results()
+        self._time += min(dt, 0.25)
+        self._advance_walker()
+        self._update_map_gui()
+
+    def _drain_results(self) -> None:
+        while True:
+            try:
+                r = self._results.get_nowait()
+            except queue.Empty:
+                return
+            if isinstance(r, Chunk):
+                self._next_chunk = r
+                self._extend_requested = False
+            else:
+                self._show_analysis(r)
+
+    def _show_analysis(self, an: Analysis) -> None:
+        self._analysis = an
+        if an.chunk is not None:
+            # a new parameter set or push: the walker switches at once
+            self._chunk, self._next_chunk = an.chunk, None
+            self._extend_requested = False
+            self._step = -1
+        self.gui_info.content = an.message
+        for name, handle in (("top", self.gui_top), ("section", self.gui_section),
+                             ("eig", self.gui_eig)):
+            if name in an.images:
+                handle.image = an.images[name]
+        if an.per_step is not None:
+            self.gui_per_step.data = an.per_step
+
+    def _advance_walker(self) -> None:
+        ch = self._chunk
+        if ch is None:
+            return
+        if self._time >= ch.end_time:
+            if self._next_chunk is not None:
+                ch = self._chunk = self._next_chunk
+                self._next_chunk = None
+                self._step = -1
+            elif ch.sim.fell is not None or ch.sim.steps == 0:
+                self._time = ch.end_time  # fallen: freeze; restart after 2 s
+                if self._fell_at is None:
+                    self._fell_at = time.monotonic()
+                    self.gui_info.content = (f"**fell:** {ch.sim.fell}; restarting "
+                                             "from the periodic orbit")
+                elif time.monotonic() - self._fell_at > 2.0:
+                    self._fell_at = None
+                    self._params_dirty = True
+                return
+            else:
+                self._time = ch.end_time - 1e-9  # wait for the worker
+        sim = ch.sim
+        if sim.steps == 0:
+            return
+        tau = self._time - ch.t0
+        k = int(np.clip(np.searchsorted(sim.start, tau, side="right") - 1, 0, sim.steps - 1))
+        if (not self._extend_requested and self._next_chunk is None and sim.fell is None
+                and k >= sim.steps - 4):
+            self._extend_requested = True
+            self._jobs.put(("extend", ch))
+        p = sim.paths[k].at(tau - sim.start[k])
+        com_s = np.array([[sim.S * p.X[0], sim.D * p.Y[0], p.z[0]]])
+        sw = ch.swing[k].metric(p.X, p.Y, sim.S, sim.D)
+        com, swing, stance = ch.world(k, np.vstack([com_s, sw, np.zeros((1, 3))]))
+        swing[2] = max(swing[2], 0.0)
+        if not (np.isfinite(com).all() and np.isfinite(swing).all()):
+            return
+        offset = self.anchor - np.array([com[0], 0.0, 0.0])
+        with self.server.atomic():
+            self._root.position = tuple(offset)
+            self._com.position = tuple(com)
+            self._swing_foot.position = tuple(swing)
+            self._stance_foot.position = tuple(stance)
+            self._legs.points = np.array([[stance, com], [com, swing]], np.float32)
+            if k != self._step:
+                self._step = k
+                self._draw_step(ch, k)
+
+    def _draw_step(self, ch: Chunk, k: int) -> None:
+        """Scene items that change once per step: ellipse, CoM path, footholds."""
+        sim = ch.sim
+        m = sim.orbit.manifold
+        X, Y = m.outline(97)
+        ring = ch.world(k, np.column_stack([sim.S * X, sim.D * Y, np.full_like(X, 0.002)]))
+        self._ellipse.points = np.stack([ring[:-1], ring[1:]], axis=1).astype(np.float32)
+        lo = max(0, k - 3)
+        pts = []
+        for j in range(lo, k + 1):
+            s = sim.paths[j].sample(16)
+            pts.append(ch.world(j, np.column_stack([sim.S * s.X, sim.D * s.Y, s.z])))
+        path = np.vstack(pts)
+        path[:, 2] = 0.001
+        self._trail.points = np.stack([path[:-1], path[1:]], axis=1).astype(np.float32)
+        feet = np.column_stack([ch.base[0] + sim.footholds[: k + 2, 0],
+                                ch.base[1] + ch.flip * sim.footholds[: k + 2, 1],
+                                np.zeros(k + 2)])
+        self._footholds.points = feet.astype(np.float32)
+        self._footholds.colors = np.tile(np.array([[60, 60, 60]], np.uint8), (k + 2, 1))
+
+    # -- stability map -------------------------------------------------------------------
+    def start_stability_map(self) -> bool:
+        """Start a stability map in the background (False if one is running)."""
+        if self._map_thread is not None and self._map_thread.is_alive():
+            return False
+        self._map_cancel.clear()
+        p = self.read_params()
+        n = int(self.gui_map_n.value)
+        by_T = self.gui_map_axis.value.startswith("C x T")
+        self._map_progress = 0.0
+        self._map_status = "computing ..."
+        self._map_thread = threading.Thread(target=self._compute_map, args=(p, n, by_T),
+                                            name="vlip-map", daemon=True)
+        self._map_thread.start()
+        return True
+
+    def cancel_stability_map(self) -> None:
+        """Ask a running stability map to stop after its current row."""
+        self._map_cancel.set()
+
+    @property
+    def map_running(self) -> bool:
+        return self._map_thread is not None and self._map_thread.is_alive()
+
+    @property
+    def stability(self) -> StabilityMap | None:
+        """The last stability map computed (complete or cancelled)."""
+        with self._map_lock:
+            return self._map_result
+
+    def _compute_map(self, p: Params, n: int, by_T: bool) -> None:
+        Cs = np.linspace(0.9, 2.5, n)
+        t0 = time.perf_counter()
+
+        def progress(done: int, total: int) -> bool:
+            self._map_progress = 100.0 * done / total
+            return not (self._map_cancel.is_set() or self._closed.is_set())
+
+        try:
+            if by_T:
+                res = stability_map(Cs, T=np.linspace(0.4, 1.0, n), a=p.a, z0=p.z0,
+                                    progress=progress, cancel=self._map_cancel)
+            else:
+                res = stability_map(Cs, T=p.T, a=np.linspace(0.0, 0.05, n), z0=p.z0,
+                                    progress=progress, cancel=self._map_cancel)
+            img = _map_image(res)
+            status = (f"{'done' if res.complete else 'cancelled'} in "
+                      f"{time.perf_counter() - t0:.1f} s; stable points: "
+                      f"{int(res.stable.sum())} / {int(res.exists.sum())} with an orbit")
+        except (ThreeLPError, ValueError, FloatingPointError) as e:
+            res, img, status = None, _blank(f"stability map failed: {e}"), f"failed: {e}"
+        with self._map_lock:
+            self._map_result = res
+            self._map_image = img
+            self._map_status = status
+
+    def _update_map_gui(self) -> None:
+        running = self.map_running
+        self.gui_map_go.disabled = running
+        self.gui_map_cancel.disabled = not running
+        bar = float(np.clip(self._map_progress, 0.0, 100.0))
+        if self.gui_map_bar.value != bar:
+            self.gui_map_bar.value = bar
+        with self._map_lock:
+            img, self._map_image = self._map_image, None
+            status = self._map_status
+        if img is not None:
+            self.gui_map.image = img
+        if self.gui_map_info.content != status:
+            self.gui_map_info.content = status
+
+    # -- the worker ----------------------------------------------------------------------
+    def _work(self) -> None:
+        while not self._closed.is_set():
+            try:
+                kind, arg = self._jobs.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            # only the newest parameter set matters
+            if kind == "params":
+                while True:
+                    try:
+                        k2, a2 = self._jobs.get_nowait()
+                    except queue.Empty:
+                        break
+                    if k2 == "params":
+                        arg = a2
+                    else:
+                        self._jobs.put((k2, a2))
+                        break
+            try:
+                if kind == "params":
+                    self._results.put(self._analyse(arg, None))
+                elif kind == "push":
+                    chunk, t, push = arg
+                    self._results.put(self._analyse(self._params, (chunk, t, push)))
+                elif kind == "extend":
+                    nxt = self._extend(arg)
+                    if nxt is not None:
+                        self._results.put(nxt)
+            except Exception as e:  # keep the worker alive; show the error
+                self._results.put(Analysis(self._params, None, None, None,
+                                           message=f"**error:** {type(e).__name__}: {e}"))
+
+    def _extend(self, ch: Chunk) -> Chunk | None:
+        """The chunk that continues ``ch`` from its last pre-impact state."""
+        return _continue_chunk(ch, ch.sim.steps - 1, (0.0, 0.0), ch.end_time)
+
+    def _analyse(self, p: Params, push: tuple[Chunk, float, tuple[float, float]] | None
+                 ) -> Analysis:
+        try:
+            orbit = periodic_orbit(p.C, p.T, p.a, p.z0)
+        except ThreeLPError as e:
+            return Analysis(p, None, None, None, message=f"**no periodic orbit:** {e}")
+        try:
+            eig: ReturnMapEigenvalues | None = return_map_eigenvalues(orbit)
+        except ThreeLPError:
+            eig = None
+        if push is None:
+            sim = simulate(orbit, (0.0, 0.0), steps=CHUNK_STEPS, S=p.S, D=p.D)
+            base = np.zeros(2)
+            if self._chunk is not None:
+                base = np.array([self._walker_x(), 0.0])
+            chunk: Chunk | None = _make_chunk(sim, base, 1.0, self._time)
+        else:
+            old, t, dv = push
+            tau = t - old.t0
+            k = int(np.clip(np.searchsorted(old.sim.start, tau, side="right") - 1, 0,
+                            max(old.sim.steps - 1, 0)))
+            chunk = _continue_chunk(old, k, dv, old.t0 + float(old.sim.start[k]
+                                                               + old.sim.duration[k]),
+                                    keep_current=True)
+        an = Analysis(p, orbit, eig, chunk)
+        an.message = _summary(orbit, eig)
+        if chunk is not None:
+            an.images["top"] = _top_view(chunk)
+            an.images["section"] = _section(chunk.sim)
+            an.per_step = _per_step(chunk.sim)
+        an.images["eig"] = _eig_image(orbit, eig)
+        return an
+
+    def _walker_x(self) -> float:
+        return float(-self._root.position[0] + self.anchor[0])
+
+    def close(self) -> None:
+        """Stop the threads and remove the scene nodes and GUI elements."""
+        if self._closed.is_set():
+            return
+        self._closed.set()
+        self._map_cancel.set()
+        self._worker.join(timeout=5.0)
+        if self._map_thread is not None:
+            self._map_thread.join(timeout=30.0)
+        for node in (self._com, self._legs, self._swing_foot, self._stance_foot,
+                     self._ellipse, self._trail, self._footholds, self._root):
+            node.remove()
+
+
+# -- chunks ------------------------------------------------------------------------------
+def _make_chunk(sim: Simulation, base: FloatArray, flip: float, t0: float) -> Chunk:
+    swing = []
+    for k in range(sim.steps):
+        if k == 0:
+            Xd, Yd = sim.orbit.Xdot0, sim.orbit.Ydot0
+        else:
+            Xd, Yd = float(sim.Xdot[k - 1]), -float(sim.Ydot[k - 1])
+        swing.append(SwingFoot.of_orbit(sim.orbit, Xdot_plus=Xd, Ydot_plus=Yd))
+    return Chunk(sim, np.asarray(base, float), flip, swing, t0)
+
+
+def _continue_chunk(ch: Chunk, k: int, dv: tuple[float, float], t0: float,
+                    keep_current: bool = False) -> Chunk | None:
+    """A chunk starting after step ``k`` of ``ch`` with the velocity change ``dv`` [1/s].
+
+    With ``keep_current`` the returned chunk also contains step ``k`` itself (so that the
+    walker can switch to it mid-step): it is re-simulated from the start of step ``k``.
+    """
+    sim, o = ch.sim, ch.sim.orbit
+    if sim.steps == 0:
+        return None
+    if keep_current:
+        # start step k again: its post-impact state is the pre-impact state of step k-1
+        if k == 0:
+            dv0 = (0.0, 0.0, 0.0)
+        else:
+            dv0 = (float(sim.Xdot[k - 1]) - o.Xdot0, -float(sim.Ydot[k - 1]) - o.Ydot0,
+                   float(sim.zdot[k - 1]) - o.zdot_switch)
+        first = simulate(o, dv0, steps=1, S=sim.S, D=sim.D)
+        if first.steps == 0:
+            return None
+        rest_dv = (float(first.Xdot[0]) + dv[0] - o.Xdot0,
+                   -float(first.Ydot[0]) + dv[1] - o.Ydot0,
+                   float(first.zdot[0]) - o.zdot_switch)
+        rest = simulate(o, rest_dv, steps=CHUNK_STEPS, S=sim.S, D=sim.D)
+        joined = _join(first, rest)
+        base = ch.base + np.array([sim.footholds[k, 0], ch.flip * sim.footholds[k, 1]])
+        return _make_chunk(joined, base, ch.flip * float(sim.lateral[k]),
+                           ch.t0 + float(sim.start[k]))
+    dv3 = (float(sim.Xdot[k]) + dv[0] - o.Xdot0, -float(sim.Ydot[k]) + dv[1] - o.Ydot0,
+           float(sim.zdot[k]) - o.zdot_switch)
+    nxt = simulate(o, dv3, steps=CHUNK_STEPS, S=sim.S, D=sim.D)
+    base = ch.base + np.array([sim.footholds[k + 1, 0], ch.flip * sim.footholds[k + 1, 1]])
+    return _make_chunk(nxt, base, -ch.flip * float(sim.lateral[k]), t0)
+
+
+def _join(a: Simulation, b: Simulation) -> Simulation:
+    """Two consecutive simulations as one (``b`` starts where ``a`` ends)."""
+    n = a.steps
+    off = a.footholds[n]
+    lat = -a.lateral[-1]
+    fb = b.footholds.copy()
+    fb[:, 1] *= lat
+    fb += off
+    cat = np.concatenate
+    return Simulation(
+        a.orbit, a.S, a.D, cat([a.X, b.X]), cat([a.Y, b.Y]), cat([a.Xdot, b.Xdot]),
+        cat([a.Ydot, b.Ydot]), cat([a.zdot, b.zdot]), cat([a.sigma_X, b.sigma_X]),
+        cat([a.sigma_Y, b.sigma_Y]), cat([a.duration, b.duration]),
+        cat([a.start, b.start + a.start[-1] + a.duration[-1]]), cat([a.L, b.L]),
+        cat([a.kinetic_energy, b.kinetic_energy]), np.vstack([a.footholds[:n], fb]),
+        cat([a.lateral, lat * b.lateral]), a.paths + b.paths, b.fell)
+
+
+# -- plots -------------------------------------------------------------------------------
+def _summary(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> str:
+    lo, hi = synchronization_interval(orbit.T, orbit.z0, orbit.g)
+    lines = [f"orbit ({orbit.method}): Xdot0 = {orbit.Xdot0:.4f} 1/s, "
+             f"Ydot0 = {orbit.Ydot0:.4f} 1/s, D_X = {orbit.D_X:.4f}, D_Y = {orbit.D_Y:.4f}",
+             f"LIP: lambda_L = {float(lambda_L(orbit.C, orbit.T, orbit.z0)):.4f}, "
+             f"eq. (45): {float(lo):.2f} < C < {float(hi):.3f}"]
+    if eig is None:
+        lines.append("eigenvalues: a perturbed step is not regular")
+    else:
+        ev = ", ".join(f"{abs(e):.4f}" for e in eig.eigenvalues)
+        lines.append(f"|eigenvalues| = {ev}: "
+                     f"{'asymptotically stable' if eig.stable else 'not asymptotically stable'}")
+    return "  \n".join(lines)
+
+
+def _top_view(ch: Chunk) -> np.ndarray:
+    sim = ch.sim
+    fig, ax = _figure()
+    if sim.steps:
+        _, p = sim.com(24)
+        ax.plot(p[:, 0], p[:, 1] * ch.flip, color="tab:orange", lw=1.2, label="CoM")
+        f = sim.footholds
+        ax.plot(f[:, 0], f[:, 1] * ch.flip, "ks", ms=4, label="footholds")
+        m = sim.orbit.manifold
+        X, Y = m.outline(121)
+        for k in range(min(2, sim.steps)):
+            ring = ch.world(k, np.column_stack([sim.S * X, sim.D * Y, 0 * X]))
+            ax.plot(ring[:, 0] - ch.base[0], ring[:, 1] - ch.base[1], "r--", lw=0.8,
+                    label="switching ellipse" if k == 0 else None)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("CoM top view", fontsize=9)
+    return _render(fig)
+
+
+def _section(sim: Simulation) -> np.ndarray:
+    fig, ax = _figure()
+    if sim.steps:
+        ax.plot(sim.Xdot, sim.Ydot, "-", color="0.7", lw=0.8)
+        sc = ax.scatter(sim.Xdot, sim.Ydot, c=np.arange(sim.steps), cmap="viridis", s=14,
+                        zorder=3)
+        fig.colorbar(sc, ax=ax, label="step")
+        fp = sim.orbit.fixed_point
+        ax.plot(fp[1], fp[2], "r+", ms=12, mew=2, label="fixed point")
+        ax.legend(fontsize=7)
+    ax.set_xlabel("pre-impact Xdot [1/s]")
+    ax.set_ylabel("pre-impact Ydot [1/s]")
+    ax.set_title("Poincaré section (pre-impact states)", fontsize=9)
+    return _render(fig)
+
+
+def _per_step(sim: Simulation) -> tuple[FloatArray, FloatArray, FloatArray]:
+    if sim.steps < 2:
+        k = np.arange(2, dtype=float)
+        L = np.full(2, sim.L[0] if sim.steps else 0.0)
+        E = np.full(2, sim.kinetic_energy[0] if sim.steps else 0.0)
+        return k, L, E
+    return (np.arange(1, sim.steps + 1, dtype=float), sim.L.astype(float),
+            sim.kinetic_energy.astype(float))
+
+
+def _eig_image(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> np.ndarray:
+    fig, ax = _figure((330, 330))
+    th = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
+    ax.axhline(0, color="0.8", lw=0.5)
+    ax.axvline(0, color="0.8", lw=0.5)
+    lam = float(lambda_L(orbit.C, orbit.T, orbit.z0))
+    if math.isfinite(lam):
+        ax.plot([1.0, lam], [0.0, 0.0], "o", mfc="none", mec="tab:gray", ms=10,
+                label="3D LIP {1, lambda_L}")
+    if eig is not None:
+        ev = eig.eigenvalues
+        ax.plot(ev.real, ev.imag, "x", color="tab:red", ms=8, mew=2, label="return map")
+    r = 1.2
+    if eig is not None:
+        r = max(r, 1.1 * float(np.abs(eig.eigenvalues).max()))
+    if math.isfinite(lam):
+        r = max(r, 1.1 * abs(lam))
+    r = min(r, 10.0)
+    ax.set_xlim(-r, r)
+    ax.set_ylim(-r, r)
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("return-map eigenvalues", fontsize=9)
+    return _render(fig)
+
+
+def _map_image(res: StabilityMap) -> np.ndarray:
+    fig, ax = _figure((420, 360))
+    d = np.where(res.exists, res.delta, np.nan)
+    if np.isfinite(d).any() and res.C.size >= 2 and res.values.size >= 2:
+        dm = np.ma.masked_invalid(np.minimum(d, 2.0))
+        cs = ax.contourf(res.C, res.values, dm, levels=np.linspace(0.0, 2.0, 21),
+                         cmap="RdYlGn_r", extend="max")
+        fig.colorbar(cs, ax=ax, label="max |eigenvalue|")
+        if (np.nanmin(d) < 1.0) and (np.nanmax(d) > 1.0):
+            ax.contour(res.C, res.values, dm, levels=[1.0], colors="k", linewidths=1.2)
+    T, lo, hi = res.lip_bounds()
+    if res.axis == "T":
+        ax.plot(lo, T, "b--", lw=1.2, label="eq. (45): C = 1")
+        ax.plot(hi, T, "b-.", lw=1.2, label="eq. (45): C = (Xdot0/Ydot0)^2")
+        ax.set_ylabel("T [s]")
+    else:
+        ax.axvline(float(lo[0]), color="b", ls="--", lw=1.2, label="eq. (45): C = 1")
+        ax.axvline(float(hi[0]), color="b", ls="-.", lw=1.2,
+                   label="eq. (45): C = (Xdot0/Ydot0)^2")
+        ax.set_ylabel("a [m]")
+    ax.set_xlim(float(res.C[0]), float(res.C[-1]))
+    ax.set_xlabel("C [-]")
+    ax.legend(fontsize=6, loc="upper right")
+    ttl = f"a = {res.a:g} m" if res.axis == "T" else f"T = {res.T:g} s"
+    ax.set_title(f"stability map ({ttl}, z0 = {res.z0:g} m)"
+                 + ("" if res.complete else " (cancelled)"), fontsize=9)
+    return _render(fig)
