@@ -41,12 +41,14 @@ import numpy as np
 
 __all__ = [
     "DS_UNKNOWNS",
+    "FORM_NAMES",
     "K_ONE",
     "K_R",
     "K_X",
     "NK",
     "SS_UNKNOWNS",
     "Parameters",
+    "phase_forms",
     "solve_phase",
 ]
 
@@ -129,6 +131,61 @@ def solve_phase(p: Parameters, phase: str, r: float | np.ndarray
     ``(names, Z, vertical)``: the unknowns are ``z = Z[j] @ k`` at ``r[j]`` with
     ``k = [X (6), R (13), 1]``, and ``vertical`` holds the known vertical forces [N].
     """
+    unknowns, L, eqs, _, vertical, nr = _assemble(p, phase, r)
+    return unknowns, _solve(L, eqs, nr), vertical
+
+
+# Names of the vectors ``phase_forms`` returns: geometry of eq. (1) (positions [m]),
+# accelerations [m/s^2], forces [N] and moments [N m] of eqs. (2)-(4).
+FORM_NAMES = ("x1", "x2", "x3", "X1", "X2", "X3", "y1", "y2", "y3", "a1", "a2",
+              "F1", "F2", "F3", "f1", "f2", "f3", "T1", "T2", "T3", "tau1", "tau2", "tau3")
+
+
+def phase_forms(p: Parameters, phase: str, r: float | np.ndarray
+                ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Every vector of the Newton–Euler system of ``phase`` at relative times ``r``.
+
+    The same assembly and solution as ``solve_phase`` (one source of truth), with the
+    unknowns substituted: ``horizontal[name]`` has shape ``(nr, 2, NK)`` and the physical
+    slope-frame ``(x, y)`` components of the vector at ``r[j]`` are
+    ``horizontal[name][j] @ k``; ``vertical[name]`` (``nr``) is its ``z`` component where the
+    model knows it (positions and forces; moments have none: the transversal components
+    are not part of the linear model, see ``threelp.wrenches``).  Moments are physical
+    components (``x`` = lateral convention entry, ``y`` = minus the sagittal one).
+    ``tau_i`` is the moment of the pelvis on body ``i``, ``T_i`` the ground's (``T1``: the
+    external moment on the torso), ``f_i`` the force of the pelvis on body ``i``, ``F_i``
+    the external force (ground on the feet, push and drag on the torso).
+    """
+    _, L, eqs, named, _, nr = _assemble(p, phase, r)
+    Z = _solve(L, eqs, nr)
+    horizontal: dict[str, np.ndarray] = {}
+    zs: dict[str, np.ndarray] = {}
+    one = np.ones(nr)
+    for name in FORM_NAMES:
+        vec = named[name]
+        C = np.empty((nr, 2, NK))
+        for i in range(2):
+            e = np.broadcast_to(vec[i], (nr, L.n))
+            C[:, i] = e[:, L.nz:] + np.einsum("ru,ruk->rk", e[:, : L.nz], Z)
+        horizontal[name] = C
+        if len(vec) == 3:
+            zs[name] = np.asarray(vec[2], dtype=float).reshape(-1) * one
+    return horizontal, zs
+
+
+def _solve(L: _Forms, eqs: list[np.ndarray], nr: int) -> np.ndarray:
+    """``Z`` with ``z = Z[j] @ k``: the linear system ``G z + E_k k = 0`` solved per time."""
+    E = np.empty((nr, len(eqs), L.n))
+    for i, e in enumerate(eqs):
+        E[:, i] = e
+    G, Hk = E[:, :, : L.nz], -E[:, :, L.nz:]
+    return np.linalg.solve(G, Hk)
+
+
+def _assemble(p: Parameters, phase: str, r: float | np.ndarray
+              ) -> tuple[tuple[str, ...], _Forms, list[np.ndarray], dict[str, tuple],
+                         dict[str, np.ndarray], int]:
+    """The Newton–Euler equations of ``phase`` as forms, and the named vectors in them."""
     r = np.atleast_1d(np.asarray(r, dtype=float))[:, None]  # (nr, 1) broadcasts over forms
     unknowns = SS_UNKNOWNS if phase == "ss" else DS_UNKNOWNS
     L = _Forms(unknowns)
@@ -214,12 +271,14 @@ def solve_phase(p: Parameters, phase: str, r: float | np.ndarray
     eqs += [tau1[i] + tau2[i] + tau3[i] + m_2[i] + m_3[i] for i in range(2)]
 
     nr = r.shape[0]
-    E = np.empty((nr, len(eqs), L.n))
-    for i, e in enumerate(eqs):
-        E[:, i] = e
-    G, Hk = E[:, :, : L.nz], -E[:, :, L.nz:]
-    Z = np.linalg.solve(G, Hk)
     one = np.ones(nr)
     vertical = {"F2z": F2z[:, 0] * one, "F3z": F3z[:, 0] * one, "f1z": f1z * one,
                 "f2z": f2z[:, 0] * one, "f3z": f3z[:, 0] * one}
-    return unknowns, Z, vertical
+    y1 = (k(2) + const(p.h3 * ex), k(3), H + p.h3 * ez)
+    X1 = (k(2) + const(p.h4 * ex), k(3), H + p.h4 * ez)
+    acc2 = a2 if phase == "ss" else zero2
+    named = {"x1": x1, "x2": x2, "x3": x3, "X1": X1, "X2": X2, "X3": X3, "y1": y1,
+             "y2": y2, "y3": y3, "a1": a1, "a2": acc2, "F1": F1, "F2": F2, "F3": F3,
+             "f1": f1, "f2": f2, "f3": f3, "T1": T1, "T2": T2, "T3": T3, "tau1": tau1,
+             "tau2": tau2, "tau3": tau3}
+    return unknowns, L, eqs, named, vertical, nr

@@ -77,13 +77,37 @@ def test_fig5_lip_synchronizes_to_a_different_periodic_gait():
 
 
 def test_world_com_path_is_continuous_across_support_changes():
-    sim = simulate(periodic_orbit(1.3, 0.7, 0.02, z0), (0.03, -0.02), steps=5, S=0.4, D=0.2)
+    """The world frame of eqs. (26), (32): the pre-impact CoM of step k (in its stance frame)
+    and the post-impact CoM of step k + 1 (in the next one, lateral axis flipped) are the same
+    world point with the same world velocity."""
+    S, D = 0.4, 0.2
+    o = periodic_orbit(1.3, 0.7, 0.02, z0)
+    sim = simulate(o, (0.03, -0.02), steps=5, S=S, D=D)
+    assert sim.fell is None and sim.steps == 5
+    for k in range(sim.steps - 1):
+        end = sim.paths[k].at(sim.duration[k])
+        start = sim.paths[k + 1].at(0.0)
+        pe = sim.to_world(k, end.X, end.Y, end.z)[0]
+        ps = sim.to_world(k + 1, start.X, start.Y, start.z)[0]
+        assert np.abs(pe - ps).max() < 1e-12
+        ve = [S * end.Xdot[0], sim.lateral[k] * D * end.Ydot[0], end.zdot[0]]
+        vs = [S * start.Xdot[0], sim.lateral[k + 1] * D * start.Ydot[0], start.zdot[0]]
+        assert np.abs(np.subtract(ve, vs)).max() < 1e-9
+        # the stance foot of step k + 1 is where the swing foot landed (eq. 32)
+        assert start.X[0] == pytest.approx(o.X0, abs=1e-12)
     t, p = sim.com(samples_per_step=20)
-    assert t.shape == (100,) and p.shape == (100, 3)
-    ends = np.arange(19, 99, 20)
-    assert np.abs(p[ends + 1] - p[ends]).max() < 1e-6  # end of step k = start of step k+1
-    assert np.all(np.diff(t) >= 0)
-    assert np.all(np.diff(p[:, 0]) >= 0) and p[-1, 0] > p[0, 0] + 4 * 0.4 * 0.9  # forward
+    assert t.shape == (1 + 5 * 19,) and p.shape == (96, 3)  # one sample per support change
+    assert np.all(np.diff(t) > 0)
+    # the sagittal velocity of the (V)LIP stays positive on a forward gait: x increases
+    # strictly, also across support changes, and by about one step length per step
+    assert np.all(np.diff(p[:, 0]) > 0)
+    assert p[-1, 0] - p[0, 0] == pytest.approx(5 * S, rel=0.1)
+    # no jump at the support changes: the world increments there are like their neighbours
+    dp = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    at = np.arange(19, 95, 19)
+    assert np.all(dp[at] < 1.5 * dp[at - 1]) and np.all(dp[at - 1] < 1.5 * dp[at])
+    with pytest.raises(ParameterError):
+        sim.com(samples_per_step=1)
 
 
 def test_falls_are_reported_not_returned_as_nan():
