@@ -4,7 +4,7 @@ Dormand & Prince coefficients as distributed by Hairer, Nørsett & Wanner (Solvi
 Differential Equations I, 2nd ed., 1993) and, to the last bit, by SciPy's
 ``scipy/integrate/_ivp/dop853_coefficients.py`` (BSD-3-Clause), from which these doubles were
 copied. Only the 8th-order propagating solution is used (fixed steps, no error estimate); the
-order is checked by ``tests/test_vlip_stance.py``.
+order is checked by ``tests/vlip/test_stance.py``.
 """
 
 from __future__ import annotations

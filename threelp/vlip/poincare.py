@@ -13,7 +13,7 @@ For the 3D LIP (``a = 0``) the map does not depend on ``X-`` (structural eigenva
 orbital energy direction gives the eigenvalue 1 and the synchronization measure the
 eigenvalue ``lambda_L`` of eq. (42) (Razavi et al.; seed 002 appendix, eqs. 64–91).
 
-Interpretation notes (checked numerically in ``tests/test_vlip_poincare.py``):
+Interpretation notes (checked numerically in ``tests/vlip/test_poincare.py``):
 
 - Eq. (40) prints ``-lambda_L`` on the diagonal while eq. (42) defines ``lambda_L`` as
   ``L_{i+1}/L_i``. With ``L`` measured in each step's stance frame (whose lateral axis
@@ -194,7 +194,7 @@ def return_map_eigenvalues(orbit: PeriodicOrbit, *, step: float = 1e-4, order: i
 
     ``step`` [-] the relative perturbation of each coordinate, ``order`` 4 (5-point stencil,
     the default) or 2 (3-point). The eigenvalues are flat to 1e-7 for steps 1e-6..1e-3 with the
-    5-point stencil and 1e-6..1e-5 with the 3-point one (``tests/test_vlip_poincare.py``); the
+    5-point stencil and 1e-6..1e-5 with the 3-point one (``tests/vlip/test_poincare.py``); the
     5-point stencil costs the same (all perturbed steps are one batch) and keeps the error
     below 1e-7 where eigenvalues nearly coincide (``lambda_L`` near 0 or 1, where the error
     of a nearly defective matrix grows like the square root of the Jacobian's). Raises

@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from threelp.errors import ParameterError, check_range
 from threelp.vlip.orbit import PeriodicOrbit
@@ -85,15 +85,36 @@ class Simulation:
         """``chi - chi*``: distance of each pre-impact state from the orbit's fixed point."""
         return self.chi - self.orbit.fixed_point[None, :]
 
+    def to_world(self, k: int, X: ArrayLike, Y: ArrayLike, z: ArrayLike) -> FloatArray:
+        """Stance-frame CoM coordinates of step ``k`` -> world positions (n, 3) [m].
+
+        ``x = x_k + S X``, ``y = y_k + eps_k D Y`` with ``(x_k, y_k)`` = ``footholds[k]`` and
+        ``eps_k`` = ``lateral[k]``. Continuous across support changes: with the foot placement
+        of eq. (32) ``x_{k+1} = x_k + S (X- - X0)`` and ``y_{k+1} = y_k + eps_k D (Y- + Y0)``,
+        so the pre-impact ``(X-, Y-)`` of step ``k`` and the post-impact ``(X0, Y0)`` of step
+        ``k + 1`` (eq. 26, ``eps_{k+1} = -eps_k``) are the same world point.
+        """
+        X, Y, z = (np.atleast_1d(np.asarray(v, float)) for v in (X, Y, z))
+        return np.column_stack([self.footholds[k, 0] + self.S * X,
+                                self.footholds[k, 1] + self.lateral[k] * self.D * Y, z])
+
     def com(self, samples_per_step: int = 32) -> tuple[FloatArray, FloatArray]:
-        """The world CoM path: times (N,) [s] and positions (N, 3) [m] (Figs. 5 left, 20)."""
+        """The world CoM path: times (N,) [s] and positions (N, 3) [m] (Figs. 5 left, 20).
+
+        ``samples_per_step`` samples uniform in time over each step, end points included; the
+        support change is a single sample (the first sample of each later step, which is the
+        same instant and place as the last one of the step before, is left out), so ``t`` is
+        strictly increasing and ``N = 1 + n (samples_per_step - 1)``.
+        """
+        n = int(samples_per_step)
+        if n < 2:
+            raise ParameterError("samples_per_step", samples_per_step, 2, None)
         ts, ps = [], []
         for k, path in enumerate(self.paths):
-            s = path.sample(samples_per_step)
-            ts.append(self.start[k] + s.t)
-            ps.append(np.column_stack([self.footholds[k, 0] + self.S * s.X,
-                                       self.footholds[k, 1] + self.lateral[k] * self.D * s.Y,
-                                       s.z]))
+            s = path.sample(n)
+            first = 0 if k == 0 else 1
+            ts.append(self.start[k] + s.t[first:])
+            ps.append(self.to_world(k, s.X[first:], s.Y[first:], s.z[first:]))
         if not ts:
             return np.zeros(0), np.zeros((0, 3))
         return np.concatenate(ts), np.concatenate(ps)

@@ -20,7 +20,7 @@ Interpretation (the OCR gives the orders but fewer conditions than coefficients)
 slope, curvature zero at ``X^l``) plus a zero third derivative at ``X^l``; ``P_z`` is a
 quartic with the paper's four conditions (zero value and velocity of the foot at ``X0``, zero
 value and slope at mid-step) plus a zero curvature at mid-step. Both extras make the junction
-one order smoother; checked in ``tests/test_vlip_swing.py``.
+one order smoother; checked in ``tests/vlip/test_swing.py``.
 """
 
 from __future__ import annotations

@@ -39,7 +39,7 @@ class SwitchingManifold:
     OCR note: the Romeo summary after eq. (48) prints the constant of ``S_a`` as
     ``(-1/2 - C D_y)^2 + C(1/2 + D_Y^2)``; eqs. (29)–(30) with the section IV-D start point
     give ``(-1/2 - C D_Y)^2 + C (1/2 - D_Y)^2``, which is what is used (the ellipse must pass
-    through ``(X0, Y0)``; checked in ``tests/test_vlip_switching.py``).
+    through ``(X0, Y0)``; checked in ``tests/vlip/test_switching.py``).
     """
 
     C: float | FloatArray
