@@ -1,0 +1,159 @@
+"""Nearest feasible settings: a request that has no periodic gait is clamped, and says why.
+
+``check(settings)`` solves the gait the settings ask for (and designs its controller) and
+raises ``GaitError`` / ``ParameterError`` if there is none.  ``nearest_feasible(current,
+requested)`` returns ``Resolution(settings, message)``: the requested settings when they
+are feasible, else the feasible point closest to them on the segment from ``current``
+(bisection over the changed numeric values, snapped to the slider steps), with a message
+naming what was clamped and the solver's reason.  Non-numeric changes (preset, natural
+width, scenario) that are infeasible pull the culprit the solver names (speed or step
+frequency) toward a feasible value instead.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from functools import lru_cache
+
+from app.settings import SPECS, Settings, frequency_range
+from threelp.control import TimeProjection
+from threelp.errors import GaitError, ParameterError
+from threelp.gait import Gait, limit_errors, scenario
+from threelp.walker import GaitParameters
+
+__all__ = ["Resolution", "check", "nearest_feasible", "solve"]
+
+INFEASIBLE = (GaitError, ParameterError)
+_BISECTIONS = 14
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """What to apply (``settings``) and, if it differs from the request, why (``message``)."""
+
+    settings: Settings
+    message: str | None = None
+
+
+SCENARIO_T_DS = 0.1  # [s] double support of the scenario gaits (seed 000)
+
+
+def solve(settings: Settings) -> tuple[GaitParameters, Gait]:
+    """Parameters and the gait ``settings`` ask for (a scenario gait if one is chosen)."""
+    return _solve(settings)
+
+
+@lru_cache(maxsize=512)
+def _solve(settings: Settings) -> tuple[GaitParameters, Gait]:
+    params = settings.parameters()
+    if settings.scenario == "custom":
+        gait = params.gait()
+    else:
+        gait = scenario(settings.scenario, params.model(), speed=params.speed,
+                        t_ds=SCENARIO_T_DS)
+        limit_errors(gait)
+    TimeProjection.design(gait, params.input_cost)
+    return params, gait
+
+
+def check(settings: Settings) -> None:
+    """Raise ``GaitError`` / ``ParameterError`` if ``settings`` has no walkable gait."""
+    settings.validated()
+    solve(settings)
+
+
+def feasible(settings: Settings) -> bool:
+    try:
+        check(settings)
+    except INFEASIBLE:
+        return False
+    return True
+
+
+def _numeric_changes(a: Settings, b: Settings) -> list[str]:
+    return [f.name for f in fields(Settings)
+            if f.name in SPECS and getattr(a, f.name) != getattr(b, f.name)]
+
+
+def _other_changes(a: Settings, b: Settings) -> list[str]:
+    return [f.name for f in fields(Settings)
+            if f.name not in SPECS and getattr(a, f.name) != getattr(b, f.name)]
+
+
+def _blend(a: Settings, b: Settings, names: list[str], t: float) -> Settings:
+    return b.with_(**{n: getattr(a, n) + t * (getattr(b, n) - getattr(a, n)) for n in names})
+
+
+def _snap(value: float, toward: float, step: float) -> float:
+    """``value`` on the ``step`` grid, rounded toward ``toward`` (the feasible side)."""
+    k = value / step
+    k = math.floor(k + 1e-9) if toward <= value else math.ceil(k - 1e-9)
+    return round(k * step, 10)
+
+
+def _bisect(good: Settings, bad: Settings, names: list[str]) -> Settings:
+    lo, hi = 0.0, 1.0  # lo feasible, hi infeasible
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if feasible(_blend(good, bad, names, mid)):
+            lo = mid
+        else:
+            hi = mid
+    best = _blend(good, bad, names, lo)
+    snapped = best.with_(**{n: _snap(getattr(best, n), getattr(good, n), SPECS[n].step)
+                            for n in names})
+    return snapped if feasible(snapped) else best
+
+
+def _fmt(name: str, value: float) -> str:
+    spec = SPECS[name]
+    return f"{spec.label.lower()} {value:.3g} {spec.unit}"
+
+
+def _reason(err: Exception) -> str:
+    return str(err)
+
+
+def nearest_feasible(current: Settings, requested: Settings) -> Resolution:
+    """The feasible settings nearest to ``requested`` (``current`` must be feasible)."""
+    try:
+        check(requested)
+        return Resolution(requested)
+    except INFEASIBLE as err:
+        first = err
+    # A value outside its range is clamped to the range first.
+    req = requested
+    for n in _numeric_changes(current, requested):
+        spec = SPECS[n]
+        low, high = (frequency_range(req.height) if n == "step_frequency"
+                     else (spec.low, spec.high))
+        v = getattr(req, n)
+        if not math.isfinite(v):
+            v = getattr(current, n)
+        req = req.with_(**{n: min(max(v, low), high)})
+    names = _numeric_changes(current, req)
+    if req != requested and feasible(req):
+        return Resolution(req, f"clamped to its range: {_reason(first)}")
+    if not feasible(current):
+        raise first
+    if names and not _other_changes(current, req):
+        out = _bisect(current, req, names)
+        what = ", ".join(f"{_fmt(n, getattr(out, n))} (asked {getattr(req, n):.3g})"
+                         for n in names)
+        return Resolution(out, f"Limited {what}: {_reason(first)}")
+    # A preset / width / scenario change: keep it, move the culprit toward feasibility.
+    culprit = getattr(first, "parameter", None) or getattr(first, "name", None)
+    if culprit not in ("speed", "step_frequency"):
+        culprit = "speed"
+    fixes = [culprit, "speed"] if culprit != "speed" else ["speed"]
+    for name in fixes:
+        if name == "speed":
+            safe = req.with_(speed=math.copysign(0.3, req.speed) if req.speed else 0.3)
+        else:
+            safe = req.with_(step_frequency=round(frequency_range(req.height)[1], 2))
+        if feasible(safe):
+            out = _bisect(safe, req, [name])
+            return Resolution(out, f"Changed {_fmt(name, getattr(out, name))} "
+                              f"(was {getattr(req, name):.3g}): {_reason(first)}")
+    return Resolution(current, f"Request not applied: {_reason(first)}")
