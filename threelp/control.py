@@ -44,11 +44,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import minimize
 
 from threelp.dlqr import ControlError, dlqr
 from threelp.errors import check_range
 from threelp.flow import StrideFlow, stride_flow
-from threelp.gait import Gait
+from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT, Gait
 from threelp.symmetry import T
 
 __all__ = ["ANKLE_COLUMNS", "HIP_COLUMNS", "M_E", "M_HAT", "ControlError", "TimeProjection",
@@ -84,6 +85,12 @@ def mirror_R(R: np.ndarray) -> np.ndarray:
     return R * _MIRROR_R
 
 
+# Sagittal inputs are cheaper than lateral ones: forward pushes must be met early (the
+# stride time is fixed, so a late reaction runs out of step length), while aggressive
+# lateral steps overshoot the 0.7 h1 width limit (tests/threelp/test_walker.py scans both).
+SAGITTAL = [0, 2, 4, 6]
+SAGITTAL_WEIGHT = 0.1
+STEP_MARGIN = 0.99  # the controller keeps its landing steps inside 95 % of the limits
 HOLD_FRACTION = 0.9  # hip corrections freeze in the last 10 % of single support
 HIP_COLUMNS = (0, 1, 4, 5)  # U_h sag, U_h lat, V_h sag, V_h lat inside R
 ANKLE_COLUMNS = (2, 3, 6, 7)  # U_a sag, U_a lat, V_a sag, V_a lat
@@ -110,6 +117,7 @@ class TimeProjection:
     input_weights: np.ndarray = field(repr=False)  # (8,) DLQR weights of dR[:8]
     A_hat: np.ndarray = field(repr=False)  # (8, 6)
     B_hat: np.ndarray = field(repr=False)  # (8, 8)
+    value: np.ndarray = field(repr=False)  # (6, 6) upper Cholesky factor of the DARE P
     cop_limits: tuple[float, float] | None = None  # ankle torque bounds [N m] (sag, lat)
 
     @classmethod
@@ -140,19 +148,22 @@ class TimeProjection:
         cop = 0.1 * model.body.foot_length  # CoP shift [m] that costs like M g x 0.1 m
         ankle_w = 1.0 / (model.normal_load * cop / 0.1) ** 2
         wts = np.array([hip_w, hip_w, ankle_w, ankle_w, hip_w, hip_w, ankle_w, ankle_w])
+        wts[SAGITTAL] *= SAGITTAL_WEIGHT
         Rw = np.diag(wts[free]) * scale
-        KF, _, _ = dlqr(At[rows], Bt[rows], Q, Rw)
+        KF, P, _ = dlqr(At[rows], Bt[rows], Q, Rw)
         KV = Gi @ C_hat @ (A_hat - BF @ KF)
         K = np.zeros((8, 6))
         K[free] = KF
         K[[4, 5]] = KV
         A_cl = (At - Bt @ KF)[rows]
         w = np.array([1 / h1] * 4 + [1 / math.sqrt(h1 * g)] * 4)
-        for a in (K, A_cl, w, A_hat, B_hat):
+        value = np.linalg.cholesky(0.5 * (P + P.T)).T  # E' P E = |value E|^2
+        for a in (K, A_cl, w, A_hat, B_hat, value):
             a.setflags(write=False)
         N, L = model.normal_load, model.body.foot_length
         limits = (0.5 * L * N, 0.2 * L * N) if ankle else None
-        return cls(gait, input_cost, ankle, K, A_cl, w, wts * scale, A_hat, B_hat, limits)
+        return cls(gait, input_cost, ankle, K, A_cl, w, wts * scale, A_hat, B_hat, value,
+                   limits)
 
     @property
     def flow(self) -> StrideFlow:
@@ -203,18 +214,16 @@ class TimeProjection:
         G = self.flow.map(t)
         E = self.project(self.error(Q, t, G), t, foot, G)
         dU_tp = -self.K @ E
-        if t <= 0.0:
+        if t <= 0.0 and self.within_bounds(dU_tp):
             return dU_tp
         late = t > g.t_ds + HOLD_FRACTION * g.t_ss
         if late and current is None:
-            return dU_tp
+            return self.clip(dU_tp)
         # Inputs from t on that reach the virtual next error A_cl E (step 2 above).
         Phi = self.flow.map(g.t_stride, t)
         a = O_E @ M_E @ T @ (Phi @ np.concatenate([Q, g.R, [1.0]]) - g.state(g.t_stride))
         b = O_E @ M_E @ T @ Phi[:, 12:20]
         rows = list(E_ROWS)
-        target = self.A_cl @ E
-        sw = self.weights[rows]
         hip_free = not late
         out = np.zeros(8) if current is None else np.asarray(current, dtype=float).copy()
         free = ([0, 1] if hip_free else []) + ([2, 3, 6, 7] if self.ankle else [])
@@ -229,29 +238,96 @@ class TimeProjection:
             fixed = [0, 1, 4, 5]
             aa = a + b[:, fixed] @ out[fixed]
             bb = b[:, free]
+        # Ankle variables as the CoP corrections at the start (U_a) and the end (U_a + V_a)
+        # of single support, so the foot bounds on both are boxes: S maps them back.
+        S = np.eye(len(free))
+        if self.ankle:
+            for c0, c1 in ((2, 6), (3, 7)):
+                i0, i1 = free.index(c0), free.index(c1)
+                S[i1, i0] = -1.0
         rw = np.sqrt(self.input_weights[free])
-        M = np.vstack([bb[rows] * sw[:, None], np.diag(rw)])
-        r = np.concatenate([(target - aa[rows]) * sw, rw * dU_tp[free]])
+        M = np.vstack([self.value @ (bb @ S)[rows], rw[:, None] * S])
+        z_tp = np.linalg.solve(S, dU_tp[free])
+        r = np.concatenate([self.value @ (self.A_cl @ E - aa[rows]), rw * (S @ z_tp)])
         lo, hi = self._bounds(free)
-        out[free] = _box_lstsq(M, r, lo, hi)
+        z = _box_lstsq(M, r, lo, hi)
+        # dU = u0 + Uz z, and the landing step (swing - stance foot) is affine in z too.
+        u0 = out.copy()
+        u0[free] = 0.0
+        Uz = np.zeros((8, len(free)))
+        Uz[free] = S
         if hip_free:
-            out[[4, 5]] = -Gi @ (a[4:6] + b[4:6][:, free] @ out[free])
+            u0[[4, 5]] = -Gi @ a[4:6]
+            Uz[[4, 5]] = -Gi @ b[4:6][:, free] @ S
+        base = Phi @ np.concatenate([Q, g.R, [1.0]])
+        Bs = Phi[0:2, 12:20] - Phi[4:6, 12:20]
+        s0 = base[0:2] - base[4:6] + Bs @ u0
+        Sz = Bs @ Uz
+        smax = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * g.model.body.h1
+        if np.any(np.abs(s0 + Sz @ z) > smax):
+            z = _step_limited_lstsq(M, r, lo, hi, s0, Sz, smax, z)
+        return u0 + Uz @ z
+
+    def _cop_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on the ankle corrections at the start and end of single support
+        ``[sag0, lat0, sag1, lat1]`` [N m]: the CoP stays within ``N x [-l/2, l/2]``
+        (sagittal) and ``N x [-0.2 l, 0.2 l]`` (lateral) of the ankle."""
+        R = self.gait.R
+        half = np.array(self.cop_limits * 2)
+        nominal = np.array([R[2], R[3], R[2] + R[6], R[3] + R[7]])
+        return -half - nominal, half - nominal
+
+    def within_bounds(self, dU: np.ndarray) -> bool:
+        if self.cop_limits is None:
+            return True
+        lo, hi = self._cop_box()
+        z = np.array([dU[2], dU[3], dU[2] + dU[6], dU[3] + dU[7]])
+        return bool(np.all(z >= lo - 1e-9) and np.all(z <= hi + 1e-9))
+
+    def clip(self, dU: np.ndarray) -> np.ndarray:
+        """``dU`` with the stance CoP at both ends of single support clipped to the foot."""
+        if self.cop_limits is None:
+            return dU
+        lo, hi = self._cop_box()
+        z = np.clip([dU[2], dU[3], dU[2] + dU[6], dU[3] + dU[7]], lo, hi)
+        out = np.asarray(dU, dtype=float).copy()
+        out[2], out[3], out[6], out[7] = z[0], z[1], z[2] - z[0], z[3] - z[1]
         return out
 
     def _bounds(self, free: list[int]) -> tuple[np.ndarray, np.ndarray]:
-        """Box on the free corrections: ankle constants keep the single-support start CoP
-        inside the foot (``+-l/2`` sagittal, ``+-0.2 l`` lateral); ramps are left free
-        here and clipped with the end CoP by the caller."""
+        """Box on the free variables (hip constants free; ankle start/end CoP corrections
+        inside the foot, see ``_cop_box``)."""
         lo = np.full(len(free), -np.inf)
         hi = np.full(len(free), np.inf)
         if self.cop_limits is None:
             return lo, hi
-        R = self.gait.R
+        clo, chi = self._cop_box()
         for i, j in enumerate(free):
-            if j in (2, 3):
-                half = self.cop_limits[j - 2]
-                lo[i], hi[i] = -half - R[j], half - R[j]
+            k = {2: 0, 3: 1, 6: 2, 7: 3}.get(j)
+            if k is not None:
+                lo[i], hi[i] = clo[k], chi[k]
         return lo, hi
+
+
+def _step_limited_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                        s0: np.ndarray, Sz: np.ndarray, smax: np.ndarray, z0: np.ndarray
+                        ) -> np.ndarray:
+    """``argmin |M z - r|`` in the box with the landing step ``|s0 + Sz z| <= smax``
+    (SLSQP; used only when the box solution would step beyond the limits).  If no input
+    keeps the step inside, the step closest to the limits wins."""
+    H = M.T @ M
+    f = M.T @ r
+    cons = {"type": "ineq",
+            "fun": lambda z: np.concatenate([smax - (s0 + Sz @ z), smax + (s0 + Sz @ z)]),
+            "jac": lambda z: np.vstack([-Sz, Sz])}
+    bounds = list(zip(np.where(np.isfinite(lo), lo, None), np.where(np.isfinite(hi), hi, None),
+                      strict=True))
+    scale = max(1.0, float(np.abs(H).max()))
+    res = minimize(lambda z: (0.5 * z @ H @ z - f @ z) / scale, z0,
+                   jac=lambda z: (H @ z - f) / scale, bounds=bounds, constraints=[cons],
+                   method="SLSQP", options={"maxiter": 50, "ftol": 1e-12})
+    z = np.clip(res.x, lo, hi)
+    return z if np.all(np.isfinite(z)) else z0
 
 
 def _box_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:

@@ -201,9 +201,13 @@ def _timing(step_frequency: float, ds_fraction: float) -> tuple[float, float]:
     return t_ds, T - t_ds
 
 
+COP_TRAVEL_FRACTION = 0.6  # nominal heel-to-toe CoP travel as a share of the foot (l5 = 0.6 l)
+
+
 def default_cop_travel(body: Body, speed: float, t_stride: float) -> float:
-    """Sagittal CoP travel over a stride [m]: ``min(|v| T / 2, foot length)`` (seed 001)."""
-    return min(abs(speed) * t_stride / 2.0, body.foot_length)
+    """Sagittal CoP travel over a stride [m]: ``min(|v| T / 2, 0.6 l)`` (seed 001; DESIGN.md's
+    l5 = 0.6 l leaves the controller 0.2 l of CoP authority at heel and toe)."""
+    return min(abs(speed) * t_stride / 2.0, COP_TRAVEL_FRACTION * body.foot_length)
 
 
 def periodic_gait(model: Model, *, speed: float, step_frequency: float, ds_fraction: float,
@@ -213,7 +217,7 @@ def periodic_gait(model: Model, *, speed: float, step_frequency: float, ds_fract
     ``step_frequency`` [steps/s] and ``ds_fraction`` (double support over the step, 0..0.8).
 
     ``step_width`` [m]: ``None`` for the natural width, else imposed.  ``cop_travel`` [m]:
-    sagittal CoP travel heel to toe during the stride (default ``min(|v| T / 2, foot
+    sagittal CoP travel heel to toe during the stride (default ``min(|v| T / 2, 0.6 foot
     length)``).  Raises ``GaitError`` naming the parameter if no such gait exists or it
     leaves the geometric limits (step length ``1.0 h1``, width ``0.7 h1``) while
     ``check_limits``.

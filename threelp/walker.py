@@ -302,22 +302,7 @@ class Walker:
     def _control_update(self) -> None:
         dU = self.controller.correction(self._frame(self.q), self.t, self.foot_error,
                                         self.dU if self.t > 0 else None)
-        self.dU = self._clip_cop(dU)
-
-    def _clip_cop(self, dU: np.ndarray) -> np.ndarray:
-        """Keep the stance CoP inside the foot: ankle torques at both ends of single
-        support within ``N x [-l/2, l/2]`` (sagittal) and ``N x [-0.2 l, 0.2 l]`` (lateral)."""
-        limits = self.controller.cop_limits
-        if limits is None:
-            return dU
-        R = self.gait.R
-        out = dU.copy()
-        for j, half in enumerate(limits):
-            u0 = np.clip(R[2 + j] + dU[2 + j], -half, half)
-            u1 = np.clip(R[2 + j] + R[6 + j] + dU[2 + j] + dU[6 + j], -half, half)
-            out[2 + j] = u0 - R[2 + j]
-            out[6 + j] = u1 - u0 - R[6 + j]
-        return out
+        self.dU = self.controller.clip(dU)
 
     def _next_event(self, t_end: float) -> float:
         """Earliest walker time in ``(time, t_end]`` where the inputs or the phase change."""

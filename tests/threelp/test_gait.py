@@ -35,7 +35,7 @@ def test_default_gait_is_periodic_and_walks_at_the_speed(human: Model) -> None:
 def test_ankle_profile_moves_the_cop_heel_to_toe(human: Model) -> None:
     g = periodic_gait(human, speed=1.0, step_frequency=1.7, ds_fraction=0.15)
     N = human.normal_load
-    travel = min(1.0 / 1.7 / 2, human.body.foot_length)
+    travel = min(1.0 / 1.7 / 2, 0.6 * human.body.foot_length)  # COP_TRAVEL_FRACTION
     cop_start, cop_end = g.ankle_torque(g.t_ds)[0] / N, g.ankle_torque(g.t_stride)[0] / N
     assert cop_start == pytest.approx(-travel / 2)
     assert cop_end == pytest.approx(travel / 2)
