@@ -171,6 +171,7 @@ class Walker:
         self.t = 0.0  # stride time
         self.stride = 0 if not hasattr(self, "stride") else self.stride
         self.dU = np.zeros(8)
+        self._disturbed = False
         self.foot_error = np.zeros(2)  # trailing foot X2 - X3 error at the stride start
         self.fall: FallError | None = None
         self.pushes = [p for p in getattr(self, "pushes", []) if p.end > self.time]
@@ -300,6 +301,13 @@ class Walker:
 
     # -- dynamics ------------------------------------------------------------------------
     def _control_update(self) -> None:
+        """Re-solve the correction from the measured state (time projection).
+
+        Called at every stride start and, inside a stride, at the start of an ``advance``
+        whenever something the controller does not model (a push) acted since the last
+        update; otherwise the state is exactly where the last update predicted and the
+        correction stands (so undisturbed walking does not depend on ``dt``)."""
+        self._disturbed = False
         dU = self.controller.correction(self._frame(self.q), self.t, self.foot_error,
                                         self.dU if self.t > 0 else None)
         self.dU = self.controller.clip(dU)
@@ -322,11 +330,14 @@ class Walker:
         if self.fall is not None:
             return self.fall
         t_end = self.time + dt
-        self._control_update()
+        if self._disturbed:
+            self._control_update()
         while self.time < t_end - _EPS:
             t_next = self._next_event(t_end)
             tau = t_next - self.time
             y = np.concatenate([self.q, self._inputs(), [1.0]])
+            if self.pushes and np.any(self.push_force(self.time)):  # leaves the prediction
+                self._disturbed = True
             g = self.gait
             if self.t < g.t_ds - _EPS:
                 tau = min(tau, g.t_ds - self.t)
@@ -386,8 +397,8 @@ class Walker:
         self.t = 0.0
         self.stride += 1
         self._apply_changes()
-        E = self.controller.project(self.error(), 0.0)
-        self.foot_error = E[2:4] - E[0:2]
+        E = self.error()[[0, 1, 2, 3, 6, 7]]  # exact at the stride start (feet at rest)
+        self.foot_error = E[2:4] - E[0:2]  # trailing foot X2 - X3 error
         self.errors.append(E)
         if len(self.errors) > 64:
             del self.errors[:-64]
