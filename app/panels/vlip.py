@@ -15,7 +15,14 @@ A tab of the walk3lp app (``VlipPanel(server, tab)``) with
   ``1 < C < (Xdot0/Ydot0)^2`` of eq. (45);
 - in the 3D scene under ``/vlip/...``: the VLIP walker — point mass, telescoping legs, the
   massless swing foot following its virtual constraints (eqs. 32–34), the switching ellipse
-  on the ground — placed beside the 3LP skeleton (``anchor``, default ``y = +1.5`` m).
+  on the ground — placed beside the 3LP skeleton (``anchor``, default ``y = +1.5`` m). With
+  "follow" on (the default) the walker walks on a treadmill: its CoM stays at
+  ``anchor[0]`` (the app may set ``anchor`` every frame, e.g. to the skeleton's pelvis);
+  off, it walks away from ``anchor`` along +x;
+- the same Poincaré view for the 3LP walker (``track_3lp(walker)``): the stride-start
+  errors ``E`` of the time-projection controller per stride (``walker.errors``) and the
+  closed-loop eigenvalues (``walker.controller.eigenvalues()``), the link between the two
+  halves of the app.
 
 Threading: GUI callbacks only set flags. A worker thread computes orbits, eigenvalues,
 simulations and plot images; a second thread computes stability maps. ``update(dt)``, called
@@ -57,6 +64,10 @@ FloatArray = NDArray[np.float64]
 
 #: Steps simulated per walker chunk (the plots show the current chunk).
 CHUNK_STEPS = 30
+#: Labels and colours of the 3LP stride-start error components (control.py's ``E``).
+E_LABELS = ("x1-X2 x [m]", "x1-X2 y [m]", "x1-X3 x [m]", "x1-X3 y [m]", "x1dot x [m/s]",
+            "x1dot y [m/s]")
+E_COLORS = ("#1f77b4", "#aec7e8", "#2ca02c", "#98df8a", "#d62728", "#ff9896")
 #: Image size of the matplotlib plots [px].
 PLOT_SIZE = (420, 330)
 
@@ -149,6 +160,8 @@ class VlipPanel:
     def __init__(self, server: viser.ViserServer, tab: Any) -> None:
         self.server = server
         self.anchor = np.array([0.0, 1.5, 0.0])
+        #: Wall time [s] a fallen walker lies still before it restarts on the orbit.
+        self.restart_delay = 2.0
         self._params = Params()
         self._time = 0.0
         self._chunk: Chunk | None = None
@@ -169,6 +182,11 @@ class VlipPanel:
         self._push_pending: tuple[float, float] | None = None
         self._fell_at: float | None = None
         self._step = -1
+        self._stance_world = np.zeros(3)
+        self._pending_images: dict[str, np.ndarray] = {}
+        self._walker_3lp: Any = None
+        self._seen_3lp: tuple[int, int, int] = (-1, -1, -1)
+        self.frames = 0
 
         with tab:
             self.gui_C = server.gui.add_slider("C (ellipse)", 0.9, 2.5, 0.01, 1.1,
@@ -185,7 +203,10 @@ class VlipPanel:
                                                hint="step width (display, energy)")
             self.gui_push = server.gui.add_vector2("push dXdot, dYdot [1/s]", (0.1, 0.05),
                                                    step=0.01)
-            self.gui_perturb = server.gui.add_button("Perturb")
+            self.gui_perturb = server.gui.add_button("Perturb",
+                                                     hint="add the velocity change at the "
+                                                     "next support change")
+            self.gui_follow = server.gui.add_checkbox("follow (treadmill)", True)
             self.gui_info = server.gui.add_markdown("computing ...")
             self.gui_top = server.gui.add_image(_blank("CoM top view"), label="CoM top view")
             self.gui_section = server.gui.add_image(_blank("Poincaré section"),
@@ -212,6 +233,24 @@ class VlipPanel:
                 self.gui_map_info = server.gui.add_markdown("")
                 self.gui_map = server.gui.add_image(_blank("press Compute"),
                                                     label="max |eigenvalue|")
+            with server.gui.add_folder("3LP walker: time-projection Poincaré view"):
+                self.gui_3lp_info = server.gui.add_markdown("no 3LP walker attached")
+                e_series = tuple({"label": lab, "stroke": col, "scale": "m" if i < 4 else "m/s"}
+                                 for i, (lab, col) in enumerate(zip(E_LABELS, E_COLORS,
+                                                                    strict=True)))
+                self.gui_3lp_errors = server.gui.add_uplot(
+                    (np.zeros(2), *(np.zeros(2) for _ in E_LABELS)),
+                    ({"label": "stride"}, *e_series),
+                    title="stride-start error E per stride",
+                    scales={"x": {"time": False}, "m": {"auto": True},
+                            "m/s": {"auto": True}},
+                    axes=({}, {"scale": "m", "label": "[m]"},
+                          {"scale": "m/s", "side": 1, "label": "[m/s]",
+                           "grid": {"show": False}}),
+                    aspect=1.6)
+                self.gui_3lp_eig = server.gui.add_image(_blank("closed-loop eigenvalues",
+                                                               (330, 330)),
+                                                        label="closed-loop eigenvalues")
 
         for h in (self.gui_C, self.gui_a, self.gui_T, self.gui_z0, self.gui_S, self.gui_D):
             h.on_update(self._on_params)
@@ -245,8 +284,15 @@ class VlipPanel:
         self._params_dirty = True
 
     def _on_perturb(self, _: Any) -> None:
-        v = self.gui_push.value
-        self._push_pending = (float(v[0]), float(v[1]))
+        self.perturb()
+
+    def perturb(self, dv: tuple[float, float] | None = None) -> None:
+        """Push the pendulum: add ``dv = (dXdot, dYdot)`` [1/s] (default: the GUI's value)
+        to its velocity at the next support change (seen by the next ``update``)."""
+        v = self.gui_push.value if dv is None else dv
+        push = (float(v[0]), float(v[1]))
+        if all(math.isfinite(x) for x in push):
+            self._push_pending = push
 
     # -- the display loop ----------------------------------------------------------------
     def read_params(self) -> Params:
@@ -265,6 +311,7 @@ class VlipPanel:
             self._params_dirty = False
             self._params = self.read_params()
             self._jobs.put(("params", self._params))
+        self.frames += 1
         if self._push_pending is not None and self._chunk is not None:
             push, self._push_pending = self._push_pending, None
             self._jobs.put(("push", (self._chunk, self._time, push)))
@@ -272,6 +319,14 @@ class VlipPanel:
         self._time += min(dt, 0.25)
         self._advance_walker()
         self._update_map_gui()
+        self._poll_3lp()
+        if self._pending_images:  # at most one image encoding per frame
+            name = next(iter(self._pending_images))
+            self._image_handles()[name].image = self._pending_images.pop(name)
+
+    def _image_handles(self) -> dict[str, Any]:
+        return {"top": self.gui_top, "section": self.gui_section, "eig": self.gui_eig,
+                "map": self.gui_map, "eig3lp": self.gui_3lp_eig}
 
     def _drain_results(self) -> None:
         while True:
@@ -286,6 +341,9 @@ class VlipPanel:
                 self._show_analysis(r)
 
     def _show_analysis(self, an: Analysis) -> None:
+        if an.orbit is None and not an.message:  # images only (3LP eigenvalues)
+            self._pending_images.update(an.images)
+            return
         self._analysis = an
         if an.chunk is not None:
             # a new parameter set or push: the walker switches at once
@@ -293,10 +351,7 @@ class VlipPanel:
             self._extend_requested = False
             self._step = -1
         self.gui_info.content = an.message
-        for name, handle in (("top", self.gui_top), ("section", self.gui_section),
-                             ("eig", self.gui_eig)):
-            if name in an.images:
-                handle.image = an.images[name]
+        self._pending_images.update(an.images)
         if an.per_step is not None:
             self.gui_per_step.data = an.per_step
 
@@ -315,7 +370,7 @@ class VlipPanel:
                     self._fell_at = time.monotonic()
                     self.gui_info.content = (f"**fell:** {ch.sim.fell}; restarting "
                                              "from the periodic orbit")
-                elif time.monotonic() - self._fell_at > 2.0:
+                elif time.monotonic() - self._fell_at > self.restart_delay:
                     self._fell_at = None
                     self._params_dirty = True
                 return
@@ -337,7 +392,9 @@ class VlipPanel:
         swing[2] = max(swing[2], 0.0)
         if not (np.isfinite(com).all() and np.isfinite(swing).all()):
             return
-        offset = self.anchor - np.array([com[0], 0.0, 0.0])
+        self._stance_world = stance
+        anchor = np.asarray(self.anchor, float)
+        offset = anchor - np.array([com[0], 0.0, 0.0]) if self.gui_follow.value else anchor
         with self.server.atomic():
             self._root.position = tuple(offset)
             self._com.position = tuple(com)
@@ -383,6 +440,8 @@ class VlipPanel:
         self._map_thread = threading.Thread(target=self._compute_map, args=(p, n, by_T),
                                             name="vlip-map", daemon=True)
         self._map_thread.start()
+        self.gui_map_go.disabled = True
+        self.gui_map_cancel.disabled = False
         return True
 
     def cancel_stability_map(self) -> None:
@@ -414,7 +473,7 @@ class VlipPanel:
             else:
                 res = stability_map(Cs, T=p.T, a=np.linspace(0.0, 0.05, n), z0=p.z0,
                                     progress=progress, cancel=self._map_cancel)
-            img = _map_image(res)
+            img = _map_image(res, (p.C, p.T) if by_T else (p.C, p.a))
             status = (f"{'done' if res.complete else 'cancelled'} in "
                       f"{time.perf_counter() - t0:.1f} s; stable points: "
                       f"{int(res.stable.sum())} / {int(res.exists.sum())} with an orbit")
@@ -436,7 +495,7 @@ class VlipPanel:
             img, self._map_image = self._map_image, None
             status = self._map_status
         if img is not None:
-            self.gui_map.image = img
+            self._pending_images["map"] = img
         if self.gui_map_info.content != status:
             self.gui_map_info.content = status
 
@@ -465,6 +524,10 @@ class VlipPanel:
                 elif kind == "push":
                     chunk, t, push = arg
                     self._results.put(self._analyse(self._params, (chunk, t, push)))
+                elif kind == "eig3lp":
+                    self._results.put(Analysis(self._params, None, None, None,
+                                               images={"eig3lp": _eig3lp_image(arg)},
+                                               message=""))
                 elif kind == "extend":
                     nxt = self._extend(arg)
                     if nxt is not None:
@@ -489,9 +552,7 @@ class VlipPanel:
             eig = None
         if push is None:
             sim = simulate(orbit, (0.0, 0.0), steps=CHUNK_STEPS, S=p.S, D=p.D)
-            base = np.zeros(2)
-            if self._chunk is not None:
-                base = np.array([self._walker_x(), 0.0])
+            base = self._stance_world[:2].copy() if self._chunk is not None else np.zeros(2)
             chunk: Chunk | None = _make_chunk(sim, base, 1.0, self._time)
         else:
             old, t, dv = push
@@ -510,8 +571,48 @@ class VlipPanel:
         an.images["eig"] = _eig_image(orbit, eig)
         return an
 
-    def _walker_x(self) -> float:
-        return float(-self._root.position[0] + self.anchor[0])
+    # -- the 3LP walker's Poincaré view -----------------------------------------------------
+    def track_3lp(self, walker: Any) -> None:
+        """Show the stride-start errors and closed-loop eigenvalues of a ``threelp.Walker``
+        (anything with ``errors``, a list of 6-vectors ``E``, and ``controller.eigenvalues()``);
+        ``None`` detaches. Call again when the app replaces its walker."""
+        self._walker_3lp = walker
+        self._seen_3lp = (-1, -1, -1)
+
+    def _poll_3lp(self) -> None:
+        w = self._walker_3lp
+        if w is None:
+            return
+        errors = getattr(w, "errors", None)
+        ctrl = getattr(w, "controller", None)
+        if errors is None or ctrl is None:
+            return
+        stride = int(getattr(w, "stride", len(errors)))
+        key = (id(w), id(ctrl), stride)
+        if key == self._seen_3lp:
+            return
+        new_ctrl = key[:2] != self._seen_3lp[:2]
+        self._seen_3lp = key
+        E = np.array([np.asarray(e, float)[:6] for e in errors[-40:]], float).reshape(-1, 6)
+        E = E[np.isfinite(E).all(axis=1)]
+        if E.shape[0] == 0:
+            E = np.zeros((1, 6))
+        if E.shape[0] == 1:
+            E = np.vstack([E, E])
+        first = max(stride - E.shape[0] + 1, 0)
+        k = np.arange(first, first + E.shape[0], dtype=float)
+        self.gui_3lp_errors.data = (k, *(E[:, i].copy() for i in range(6)))
+        if new_ctrl:
+            try:
+                ev = np.asarray(ctrl.eigenvalues(), complex)
+            except (ThreeLPError, ValueError, np.linalg.LinAlgError):
+                ev = np.zeros(0, complex)
+            ev = ev[np.isfinite(ev)]
+            self._jobs.put(("eig3lp", ev))
+            rho = float(np.abs(ev).max()) if ev.size else float("nan")
+            self.gui_3lp_info.content = (
+                f"time-projection controller: {ev.size} closed-loop eigenvalues, spectral "
+                f"radius {rho:.3f}" if ev.size else "time-projection controller: no eigenvalues")
 
     def close(self) -> None:
         """Stop the threads and remove the scene nodes and GUI elements."""
@@ -683,7 +784,24 @@ def _eig_image(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> np.nda
     return _render(fig)
 
 
-def _map_image(res: StabilityMap) -> np.ndarray:
+def _eig3lp_image(ev: NDArray[np.complex128]) -> np.ndarray:
+    fig, ax = _figure((330, 330))
+    th = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
+    ax.axhline(0, color="0.8", lw=0.5)
+    ax.axvline(0, color="0.8", lw=0.5)
+    if ev.size:
+        ax.plot(ev.real, ev.imag, "x", color="tab:purple", ms=8, mew=2,
+                label="closed loop (DLQR + time projection)")
+        ax.legend(fontsize=7, loc="lower left")
+    ax.set_xlim(-1.2, 1.2)
+    ax.set_ylim(-1.2, 1.2)
+    ax.set_aspect("equal")
+    ax.set_title("3LP stride-map eigenvalues", fontsize=9)
+    return _render(fig)
+
+
+def _map_image(res: StabilityMap, here: tuple[float, float] | None = None) -> np.ndarray:
     fig, ax = _figure((420, 360))
     d = np.where(res.exists, res.delta, np.nan)
     if np.isfinite(d).any() and res.C.size >= 2 and res.values.size >= 2:
@@ -703,6 +821,8 @@ def _map_image(res: StabilityMap) -> np.ndarray:
         ax.axvline(float(hi[0]), color="b", ls="-.", lw=1.2,
                    label="eq. (45): C = (Xdot0/Ydot0)^2")
         ax.set_ylabel("a [m]")
+    if here is not None:
+        ax.plot(*here, "k*", ms=10, label="current")
     ax.set_xlim(float(res.C[0]), float(res.C[-1]))
     ax.set_xlabel("C [-]")
     ax.legend(fontsize=6, loc="upper right")
