@@ -167,9 +167,9 @@ class WalkLoop:
         new = res.settings
         if res.message:
             self._notify("Infeasible setting", res.message, "warning")
+        shown = self.settings.with_(**pending)  # what the widgets show now
         for f in fields(Settings):
-            if getattr(new, f.name) != getattr(req, f.name) or (f.name in pending and \
-                    getattr(new, f.name) != pending[f.name]):
+            if getattr(new, f.name) != getattr(shown, f.name):
                 self.gui_sync[f.name] = getattr(new, f.name)
         if new == self.settings:
             return new

@@ -1,0 +1,7 @@
+"""``python -m app``: the walk3lp command line (see ``app.cli``)."""
+
+import sys
+
+from app.cli import main
+
+sys.exit(main())

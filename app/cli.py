@@ -1,0 +1,207 @@
+"""walk3lp command line: the web app (default) and batch export.
+
+    walk3lp [serve] [--host 127.0.0.1] [--port 8080] [--fps 60] [settings...]
+    walk3lp export --seconds 10 --fps 60 --speed 1.2 [settings...] --out walk.glb
+
+``serve`` starts the viser web app and prints its URL; the settings flags set the initial
+slider values.  ``export`` records a clip offline (faster than real time) with a progress
+bar on stderr: ``.glb`` (glTF binary) or ``.html`` (standalone replay page).  Every value
+is validated: a value outside its range, or a combination with no periodic gait, exits
+with status 2 and a message naming the parameter and its valid range.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from app.settings import PRESETS, SCENARIO_CHOICES, SPECS, Settings
+from threelp.errors import GaitError, ParameterError, check_range
+
+__all__ = ["build_parser", "main", "settings_from_args"]
+
+EXIT_USAGE = 2
+
+# CLI flag -> Settings field (same ranges and units as the GUI sliders).
+FLAGS = {
+    "mass": "mass", "height": "height", "speed": "speed",
+    "step-frequency": "step_frequency", "double-support": "double_support",
+    "step-width": "step_width", "clearance": "clearance", "slope": "slope", "drag": "drag",
+    "torso-angle": "torso_angle", "gravity": "gravity", "input-cost": "input_cost",
+}
+
+
+def _settings_help() -> str:
+    lines = ["settings (same ranges as the GUI sliders):"]
+    for flag, name in FLAGS.items():
+        s = SPECS[name]
+        rng = ("1..3 x sqrt(1.7 m / height)" if name == "step_frequency"
+               else f"{s.low:g}..{s.high:g}")
+        lines.append(f"  --{flag:<16} {s.help} [{s.unit}], {rng}, default {s.default:g}")
+    lines.append(f"  --preset           body preset: {', '.join(PRESETS)} (default human)")
+    lines.append(f"  --scenario         gait: {', '.join(SCENARIO_CHOICES)} (default custom)")
+    return "\n".join(lines)
+
+
+def _add_settings(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("settings (GUI units; ranges as in the GUI)")
+    for flag, name in FLAGS.items():
+        s = SPECS[name]
+        extra = " (omit for the natural width)" if name == "step_width" else ""
+        extra += (" (default: 1.7 x sqrt(1.7 m / height))" if name == "step_frequency"
+                  else f" (default {s.default:g})")
+        rng = ("1..3 x sqrt(1.7 m / height)" if name == "step_frequency"
+               else f"{s.low:g}..{s.high:g}")
+        g.add_argument(f"--{flag}", dest=name, type=float, default=None, metavar=s.unit.upper()
+                       .replace(" ", "_").replace("%", "PCT").replace("/", "_PER_"),
+                       help=f"{s.help} [{s.unit}], {rng}{extra}")
+    g.add_argument("--preset", choices=PRESETS, default="human",
+                   help="body preset: scaled human, or seed 000's point-mass adult / kid")
+    g.add_argument("--scenario", choices=SCENARIO_CHOICES, default="custom",
+                   help="gait: 'custom' (the sliders) or one of seed 000's five scenarios")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(
+        prog="walk3lp",
+        description="Human-like walking from the closed-form 3LP model: a viser web app "
+        "(default command 'serve') and batch glTF / HTML export ('export').",
+        epilog="commands:\n  serve   start the web app and print its URL (default)\n"
+        "  export  record a clip to .glb (glTF binary) or .html (standalone replay)\n\n"
+        + _settings_help() + "\n\nexamples:\n  walk3lp --port 8080\n"
+        "  walk3lp export --seconds 10 --fps 60 --speed 1.2 --out walk.glb\n\n"
+        "Run 'walk3lp serve --help' or 'walk3lp export --help' for every flag.  Invalid "
+        "values exit with status 2 and name the parameter and its range.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = top.add_subparsers(dest="command", metavar="{serve,export}")
+    serve = sub.add_parser("serve", help="start the web app (default)",
+                           description="Start the walk3lp web app (viser) and print its URL.")
+    serve.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1)")
+    serve.add_argument("--port", type=int, default=8080,
+                       help="port, 0..65535 (8080; the next free one if taken; 0: any)")
+    serve.add_argument("--fps", type=float, default=60.0, help="display rate, 1..240 (60)")
+    _add_settings(serve)
+    export = sub.add_parser(
+        "export", help="record a clip to .glb or .html",
+        description="Record a walk offline and write it as a glTF binary (.glb) or a "
+        "standalone HTML replay (.html), chosen by the --out extension.")
+    export.add_argument("--seconds", type=float, default=10.0, help="clip length, 0.1..120 s")
+    export.add_argument("--fps", type=float, default=60.0, help="frames per second, 1..240")
+    export.add_argument("--out", default="walk.glb", help="output file (.glb or .html)")
+    export.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_settings(export)
+    return top
+
+
+def settings_from_args(args: argparse.Namespace) -> Settings:
+    """Validated ``Settings`` from parsed flags (``ParameterError`` / ``GaitError``)."""
+    values: dict[str, object] = {"preset": args.preset, "scenario": args.scenario}
+    for name in FLAGS.values():
+        v = getattr(args, name)
+        if v is not None:
+            values[name] = v
+    if values.get("step_width") is not None:
+        values["natural_width"] = False
+    if args.preset != "human":
+        from app.settings import PRESET_SIZE
+
+        for k in ("mass", "height"):
+            if k in values:
+                raise ParameterError(k, values[k], reason=f"the {args.preset} preset has a "
+                                     "fixed body; use --preset human to set mass and height")
+        values["mass"], values["height"] = PRESET_SIZE[args.preset]
+    h = float(values.get("height", 1.7))
+    if "step_frequency" not in values and math.isfinite(h) and h > 0:
+        values["step_frequency"] = round(1.7 * math.sqrt(1.7 / h), 3)
+    s = Settings(**values).validated()  # type: ignore[arg-type]
+    from app.feasible import check
+
+    check(s)
+    return s
+
+
+class _Progress:
+    def __init__(self, quiet: bool, label: str) -> None:
+        self.quiet, self.label, self.last = quiet, label, -1
+
+    def __call__(self, f: float) -> None:
+        pct = round(100 * min(max(f, 0.0), 1.0))
+        if self.quiet or pct == self.last:
+            return
+        self.last = pct
+        bar = "#" * (pct // 4) + "-" * (25 - pct // 4)
+        sys.stderr.write(f"\r{self.label} [{bar}] {pct:3d}%")
+        if pct >= 100:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _fail(prog: str, message: str) -> int:
+    sys.stderr.write(f"{prog}: error: {message}\n")
+    return EXIT_USAGE
+
+
+def _describe(err: Exception) -> str:
+    if isinstance(err, GaitError) and err.parameter:
+        return f"no feasible gait ({err.parameter}): {err}"
+    return str(err)
+
+
+def _export(args: argparse.Namespace) -> int:
+    from app.export import check_export, export_glb, export_html
+
+    out = Path(args.out)
+    suffix = out.suffix.lower()
+    if suffix not in (".glb", ".html"):
+        return _fail("walk3lp export", f"--out {args.out!r}: the file must end in .glb or "
+                     ".html")
+    try:
+        settings = settings_from_args(args)
+        check_export(args.seconds, args.fps)
+    except (ParameterError, GaitError) as err:
+        return _fail("walk3lp export", _describe(err))
+    progress = _Progress(args.quiet, f"recording {args.seconds:g} s at {args.fps:g} fps")
+    try:
+        if suffix == ".glb":
+            data = export_glb(settings, args.seconds, args.fps, progress)
+        else:
+            data = export_html(settings, args.seconds, args.fps, progress).encode("utf-8")
+    except (ParameterError, GaitError) as err:
+        return _fail("walk3lp export", _describe(err))
+    if out.parent and not out.parent.exists():
+        return _fail("walk3lp export", f"--out {args.out!r}: directory {out.parent} does "
+                     "not exist")
+    out.write_bytes(data)
+    print(f"wrote {out} ({len(data) / 1024:.0f} kB, {args.seconds:g} s at {args.fps:g} fps)")
+    return 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    try:
+        check_range("port", args.port, 0, 65535)
+        check_range("fps", args.fps, 1.0, 240.0, "1/s")
+        settings = settings_from_args(args)
+    except (ParameterError, GaitError) as err:
+        return _fail("walk3lp serve", _describe(err))
+    from app.server import App
+
+    app = App(host=args.host, port=args.port, fps=args.fps, settings=settings, verbose=False)
+    print(f"walk3lp running at {app.url}  (Ctrl+C to stop)", flush=True)
+    app.serve_forever()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or (argv[0] not in ("serve", "export") and argv[0] not in ("-h", "--help")):
+        argv = ["serve", *argv]
+    args = build_parser().parse_args(argv)
+    if args.command == "export":
+        return _export(args)
+    return _serve(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

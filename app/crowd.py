@@ -1,0 +1,178 @@
+"""The crowd: N walkers with varied bodies, speeds and headings, drawn as batched meshes.
+
+``crowd_parameters(n, seed)`` draws the walkers (height 1.5-1.9 m, BMI 19-27, speed
+0.7-1.3 m/s, step frequency on the height-scaled natural line, heading +-25 deg around
++x, on a jittered grid beside the main walker); infeasible draws fall back to the default
+gait.  ``Batch`` is ``threelp.walker_batch.WalkerBatch`` when it exists, else a list of
+``Walker`` behind the same interface (``advance``, ``snapshots``, ``fallen``,
+``reset``).  ``CrowdView`` draws every walker's bones as instances of one capsule-like
+mesh (``add_batched_meshes_simple``, one instance per bone, per-axis scales), positions
+wrapped into a ``WRAP`` m box around the main walker so the crowd stays in view.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from app import skeleton
+from threelp.body import Body
+from threelp.errors import GaitError, ParameterError
+from threelp.walker import GaitParameters, Snapshot, Walker
+
+__all__ = ["CrowdView", "crowd_parameters", "make_batch"]
+
+WRAP = 16.0  # [m]
+CROWD_BONES = (("hip_left", "knee_left"), ("knee_left", "ankle_left"),
+               ("ankle_left", "toe_left"), ("hip_right", "knee_right"),
+               ("knee_right", "ankle_right"), ("ankle_right", "toe_right"),
+               ("hip_left", "hip_right"), ("pelvis", "neck"), ("neck", "head_top"))
+RADII = (0.06, 0.045, 0.03, 0.06, 0.045, 0.03, 0.05, 0.12, 0.09)  # x height / 1.7
+
+
+def crowd_parameters(n: int, seed: int = 0) -> tuple[list[GaitParameters], np.ndarray,
+                                                     np.ndarray]:
+    """``n`` varied parameter sets, origins (n, 2) [m] and headings (n,) [rad]."""
+    rng = np.random.default_rng(seed)
+    params, origins, headings = [], [], []
+    cols = max(math.ceil(math.sqrt(n)), 1)
+    for i in range(n):
+        h = float(rng.uniform(1.5, 1.9))
+        bmi = float(rng.uniform(19.0, 27.0))
+        mass = bmi * h * h
+        speed = float(rng.uniform(0.7, 1.3))
+        freq = 1.8 * math.sqrt(1.7 / h) * float(rng.uniform(0.95, 1.1))
+        p = GaitParameters(body=Body.human(mass, h), speed=speed, step_frequency=freq)
+        try:
+            p.gait()
+        except (GaitError, ParameterError):
+            p = GaitParameters()
+        params.append(p)
+        r, c = divmod(i, cols)
+        origins.append((-1.5 * r + rng.uniform(-0.3, 0.3) - 1.0,
+                        1.2 * (c - (cols - 1) / 2) + rng.uniform(-0.2, 0.2) + 1.5))
+        headings.append(math.radians(float(rng.uniform(-25.0, 25.0))))
+    return params, np.array(origins, dtype=float), np.array(headings, dtype=float)
+
+
+class _ListBatch:
+    """A list of ``Walker`` with the ``WalkerBatch`` interface (local frames)."""
+
+    def __init__(self, params: list[GaitParameters], origins: np.ndarray,
+                 headings: np.ndarray) -> None:
+        self.params = params
+        self.origins = np.asarray(origins, dtype=float)
+        self.headings = np.asarray(headings, dtype=float)
+        self.walkers = [Walker.from_parameters(p) for p in params]
+
+    def advance(self, dt: float) -> None:
+        for w in self.walkers:
+            if not w.fallen:
+                w.advance(dt)
+
+    def snapshots(self) -> list[Snapshot]:
+        return [w.snapshot() for w in self.walkers]
+
+    @property
+    def fallen(self) -> np.ndarray:
+        return np.array([w.fallen for w in self.walkers], dtype=bool)
+
+    def reset(self, i: int) -> None:
+        self.walkers[i].reset()
+
+
+def make_batch(params, origins, headings):
+    """``WalkerBatch`` if the vectorized batch exists, else the list fallback."""
+    try:
+        from threelp.walker_batch import WalkerBatch
+    except ImportError:
+        return _ListBatch(params, origins, headings)
+    return WalkerBatch(params, origins, headings)
+
+
+def _z_to(d: np.ndarray) -> np.ndarray:
+    """Quaternions (wxyz, (N, 4)) rotating +z onto the unit vectors ``d`` (N, 3)."""
+    z = np.array([0.0, 0.0, 1.0])
+    w = 1.0 + d @ z
+    xyz = np.cross(np.broadcast_to(z, d.shape), d)
+    q = np.column_stack([w, xyz])
+    bad = w < 1e-9
+    q[bad] = [0.0, 1.0, 0.0, 0.0]
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def _capsule(segments: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    """A unit cylinder from z = 0 to 1 with radius 1 (closed ends)."""
+    a = np.linspace(0, 2 * math.pi, segments, endpoint=False)
+    ring = np.column_stack([np.cos(a), np.sin(a)])
+    v = np.vstack([np.column_stack([ring, np.zeros(segments)]),
+                   np.column_stack([ring, np.ones(segments)]), [[0, 0, 0], [0, 0, 1]]])
+    f = []
+    for i in range(segments):
+        j = (i + 1) % segments
+        f += [[i, j, segments + j], [i, segments + j, segments + i],
+              [2 * segments, j, i], [2 * segments + 1, segments + i, segments + j]]
+    return v.astype(np.float32), np.array(f, dtype=np.uint32)
+
+
+class CrowdView:
+    """The batched-mesh drawing of a crowd (``update`` with its snapshots)."""
+
+    def __init__(self, server, n: int, seed: int = 0) -> None:
+        self.server = server
+        self.n = n
+        params, origins, headings = crowd_parameters(n, seed)
+        self.params = params
+        self.origins, self.headings = origins, headings
+        self.batch = make_batch(params, origins, headings)
+        self.scales = np.array([p.body.height / 1.7 for p in params])
+        v, f = _capsule()
+        k = n * len(CROWD_BONES)
+        rng = np.random.default_rng(seed + 1)
+        colors = np.repeat(rng.integers(70, 230, size=(n, 3)), len(CROWD_BONES), axis=0)
+        self.handle = server.scene.add_batched_meshes_simple(
+            "/world/crowd", v, f, batched_wxyzs=np.tile([1.0, 0, 0, 0], (k, 1)),
+            batched_positions=np.zeros((k, 3)), batched_scales=np.ones((k, 3)),
+            batched_colors=colors.astype(np.uint8), lod="off", cast_shadow=False)
+
+    def advance(self, dt: float) -> None:
+        self.batch.advance(dt)
+        fallen = np.asarray(self.batch.fallen)
+        for i in np.flatnonzero(fallen):
+            self.batch.reset(int(i))
+
+    def draw(self, center: np.ndarray) -> None:
+        """Update instance transforms; ``center`` (3,) is the main walker's pelvis."""
+        snaps = self.batch.snapshots()
+        pos = np.empty((self.n, len(CROWD_BONES), 2, 3))
+        local = not hasattr(self.batch, "world_frame")
+        for i, s in enumerate(snaps):
+            j = skeleton.stick_pose(s).joints
+            pts = np.array([[j[a], j[b]] for a, b in CROWD_BONES])
+            if local:
+                c, sn = math.cos(self.headings[i]), math.sin(self.headings[i])
+                R = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+                pts = pts @ R.T
+                pts[..., 0] += self.origins[i, 0]
+                pts[..., 1] += self.origins[i, 1]
+            pos[i] = pts
+        # Wrap each walker (by its pelvis) into a box around the main walker.
+        pelvis = pos[:, 7, 0, :]
+        d = pelvis[:, :2] - center[:2]
+        shift = -WRAP * np.round(d / WRAP)
+        pos[..., 0] += shift[:, None, None, 0]
+        pos[..., 1] += shift[:, None, None, 1]
+        a = pos[:, :, 0, :].reshape(-1, 3)
+        b = pos[:, :, 1, :].reshape(-1, 3)
+        d = b - a
+        length = np.linalg.norm(d, axis=1)
+        u = d / np.maximum(length, 1e-9)[:, None]
+        r = (np.array(RADII)[None, :] * self.scales[:, None]).reshape(-1)
+        scales = np.column_stack([r, r, np.maximum(length, 1e-4)])
+        self.handle.batched_positions = a.astype(np.float32)
+        self.handle.batched_wxyzs = _z_to(u).astype(np.float32)
+        self.handle.batched_scales = scales.astype(np.float32)
+
+    def remove(self) -> None:
+        self.handle.remove()

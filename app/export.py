@@ -1,0 +1,96 @@
+"""Export of a walk: a glTF binary clip (``character.record``) or a standalone HTML replay.
+
+Both run the same pipeline as the live app, offline and faster than real time, on a fresh
+walker built from the given ``Settings`` (the live walk is not disturbed):
+
+- ``export_glb(settings, seconds, fps, progress=None) -> bytes``: ``character.record``
+  with the settings' clearance, then ``Clip.to_glb()``;
+- ``export_html(settings, seconds, fps, progress=None) -> str``: the app's own scene
+  (``app.scene.Scene``) driven frame by frame on a private, unconnected viser server whose
+  scene serializer (``get_scene_serializer``) records every update with ``insert_sleep``;
+  ``StateSerializer.as_html()`` makes a page that replays it without a server.
+
+``progress`` is called with the fraction done (0..1).  ``check_export(seconds, fps)``
+validates the clip size (``ParameterError`` naming the parameter and range).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from app.feasible import check, solve
+from app.settings import Settings
+from threelp.errors import ParameterError, check_range
+from threelp.walker import Walker
+
+__all__ = ["FPS_RANGE", "SECONDS_RANGE", "check_export", "export_glb", "export_html",
+           "walker_for"]
+
+SECONDS_RANGE = (0.1, 120.0)
+FPS_RANGE = (1.0, 240.0)
+
+
+def check_export(seconds: float, fps: float) -> tuple[float, float]:
+    s = check_range("seconds", seconds, *SECONDS_RANGE, "s")
+    f = check_range("fps", fps, *FPS_RANGE, "1/s")
+    return s, f
+
+
+def walker_for(settings: Settings) -> Walker:
+    """A fresh walker on the periodic gait of ``settings`` (``ParameterError`` /
+    ``GaitError`` if they are out of range or infeasible)."""
+    check(settings)
+    params, gait = solve(settings)
+    return Walker(gait.model, gait, input_cost=params.input_cost, parameters=params)
+
+
+def export_glb(settings: Settings, seconds: float, fps: float,
+               progress: Callable[[float], None] | None = None) -> bytes:
+    """A ``seconds`` long glTF binary (.glb) clip at ``fps`` frames per second."""
+    seconds, fps = check_export(seconds, fps)
+    walker = walker_for(settings)
+    try:
+        import character
+    except ImportError as err:  # pragma: no cover - the character package is required
+        raise ParameterError("format", "glb", reason="the character package is not "
+                             f"installed: {err}") from None
+    clip = character.record(walker, seconds, fps, clearance=settings.clearance_fraction,
+                            progress=progress)
+    data = clip.to_glb()
+    if progress is not None:
+        progress(1.0)
+    return data
+
+
+def export_html(settings: Settings, seconds: float, fps: float,
+                progress: Callable[[float], None] | None = None) -> str:
+    """A standalone HTML page replaying ``seconds`` of the walk at ``fps``."""
+    import viser
+
+    from app.loop import WalkLoop
+    from app.scene import Scene
+
+    seconds, fps = check_export(seconds, fps)
+    check(settings)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        server.scene.set_up_direction("+z")
+        loop = WalkLoop(settings)
+        scene = Scene(server, loop.walker.model.body)
+        scene.follow = False
+        frame = loop.step(0.0)
+        scene.update(frame)
+        serializer = server.get_scene_serializer()
+        n = max(round(seconds * fps), 1)
+        for i in range(n):
+            frame = loop.step(1.0 / fps)
+            scene.update(frame)
+            serializer.insert_sleep(1.0 / fps)
+            if progress is not None and (i % 10 == 0 or i == n - 1):
+                progress((i + 1) / n * 0.9)
+        html = serializer.as_html()
+        if progress is not None:
+            progress(1.0)
+        return html
+    finally:
+        server.stop()

@@ -1,0 +1,130 @@
+"""Live plots (viser uPlot): sagittal joint angles, hip and ankle torques, CoM velocity.
+
+``History`` is a fixed-size ring of samples (no viser: testable alone), fed every frame
+with ``History.add(frame)``; ``LivePlots`` owns three uPlot charts and re-sends the last
+``WINDOW`` seconds at ``PLOT_RATE`` Hz (not every frame: the charts are cheap to draw but
+every update is a websocket message).
+
+Joint angles come from ``Pose.joint_angles`` (degrees, clinical conventions); for the
+stick figure they are computed from the joints (hip and knee flexion, ankle 0).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+__all__ = ["ANGLE_NAMES", "TORQUE_NAMES", "History", "LivePlots", "joint_angles"]
+
+WINDOW = 4.0  # [s] of walker time shown
+PLOT_RATE = 10.0  # [Hz]
+SAMPLES = 240
+
+ANGLE_NAMES = ("hip_flexion_left", "hip_flexion_right", "knee_flexion_left",
+               "knee_flexion_right", "ankle_dorsiflexion_left", "ankle_dorsiflexion_right")
+TORQUE_NAMES = ("hip sagittal", "hip lateral", "ankle sagittal", "ankle lateral")
+COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+
+
+def _sagittal_angle(v: np.ndarray) -> float:
+    """Angle [deg] of ``v`` from straight down, positive forward (+x)."""
+    return math.degrees(math.atan2(float(v[0]), -float(v[2])))
+
+
+def joint_angles(pose) -> dict[str, float]:
+    """``pose.joint_angles`` or, for a stick figure, hip/knee flexion from the joints."""
+    ja = getattr(pose, "joint_angles", None)
+    if ja:
+        return {k: float(ja.get(k, 0.0)) for k in ANGLE_NAMES}
+    j = pose.joints
+    out = dict.fromkeys(ANGLE_NAMES, 0.0)
+    for side in ("left", "right"):
+        try:
+            thigh = _sagittal_angle(j[f"knee_{side}"] - j[f"hip_{side}"])
+            shank = _sagittal_angle(j[f"ankle_{side}"] - j[f"knee_{side}"])
+        except KeyError:
+            continue
+        out[f"hip_flexion_{side}"] = thigh
+        out[f"knee_flexion_{side}"] = thigh - shank
+    return out
+
+
+class History:
+    """The last ``SAMPLES`` samples of time, joint angles, torques and CoM velocity."""
+
+    def __init__(self, samples: int = SAMPLES, window: float = WINDOW) -> None:
+        self.n = samples
+        self.dt = window / samples
+        self.data = np.zeros((1 + len(ANGLE_NAMES) + len(TORQUE_NAMES) + 2, samples))
+        self.count = 0
+        self._last_t = -math.inf
+
+    def clear(self) -> None:
+        self.count = 0
+        self._last_t = -math.inf
+
+    def add(self, frame) -> bool:
+        """Record ``frame`` if ``dt`` has passed since the last sample; returns if added."""
+        s = frame.snapshot
+        if s.time < self._last_t:  # walker replaced or reset: time went back
+            self.clear()
+        if s.time - self._last_t < self.dt:
+            return False
+        self._last_t = s.time
+        ang = joint_angles(frame.pose) if frame.pose is not None else {}
+        row = [s.time, *(ang.get(k, 0.0) for k in ANGLE_NAMES),
+               float(s.hip_torque[0]), float(s.hip_torque[1]),
+               float(s.ankle_torque[0]), float(s.ankle_torque[1]),
+               *frame.readouts.com_velocity]
+        col = np.nan_to_num(np.asarray(row, dtype=float), nan=0.0, posinf=0.0, neginf=0.0)
+        self.data = np.roll(self.data, -1, axis=1)
+        self.data[:, -1] = col
+        self.count = min(self.count + 1, self.n)
+        return True
+
+    def view(self) -> np.ndarray:
+        """The recorded samples, oldest first (rows: t, angles, torques, CoM velocity)."""
+        return self.data[:, self.n - max(self.count, 2):]
+
+
+class LivePlots:
+    """Three uPlot charts in the current GUI container."""
+
+    def __init__(self, server, history: History | None = None) -> None:
+        from viser import uplot
+
+        self.history = history or History()
+        self._last_send = 0.0
+        self.enabled = True
+        x = np.zeros(2)
+
+        def series(labels: tuple[str, ...]) -> tuple:
+            return (uplot.Series(label="t [s]"),
+                    *(uplot.Series(label=lab.replace("_", " "), stroke=COLORS[i % 6], width=1.5)
+                      for i, lab in enumerate(labels)))
+
+        legend = uplot.Legend(show=True)
+        self.angles = server.gui.add_uplot(
+            (x, *([x] * len(ANGLE_NAMES))), series(ANGLE_NAMES), title="Joint angles [deg]",
+            scales={"x": uplot.Scale(time=False, auto=True)}, legend=legend, aspect=1.6)
+        self.torques = server.gui.add_uplot(
+            (x, *([x] * len(TORQUE_NAMES))), series(TORQUE_NAMES), title="Torques [N m]",
+            scales={"x": uplot.Scale(time=False, auto=True)}, legend=legend, aspect=1.6)
+        self.velocity = server.gui.add_uplot(
+            (x, x, x), series(("CoM vx", "CoM vy")), title="CoM velocity [m/s]",
+            scales={"x": uplot.Scale(time=False, auto=True)}, legend=legend, aspect=1.6)
+
+    def update(self, frame) -> None:
+        self.history.add(frame)
+        now = time.monotonic()
+        if not self.enabled or now - self._last_send < 1.0 / PLOT_RATE:
+            return
+        self._last_send = now
+        d = self.history.view()
+        na, nt = len(ANGLE_NAMES), len(TORQUE_NAMES)
+        t = d[0]
+        self.angles.data = (t, *d[1:1 + na])
+        self.torques.data = (t, *d[1 + na:1 + na + nt])
+        self.velocity.data = (t, *d[1 + na + nt:])
