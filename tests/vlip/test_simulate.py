@@ -4,17 +4,46 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from threelp.errors import ParameterError
 from threelp.vlip import (
+    HeightConstraint,
     orbital_energies,
     periodic_orbit,
     return_map_eigenvalues,
     simulate,
     synchronization_measure,
 )
+from threelp.vlip.constraints import correction_slope
+from threelp.vlip.pendulum import cartesian_dynamics
 
 g, z0 = 9.81, 0.7
+
+
+def reference_hybrid(orbit, dv, steps, S, D):
+    """The hybrid system written out independently: Newton's law in time (solve_ivp, event
+    on the ellipse after mid-step), support change of eqs. (26)-(27) with the (X0, Y0)-invariant
+    foot placement of eq. (32), a fresh z_cor slope from each post-impact velocity."""
+    m = orbit.manifold
+    Xd, Yd, zd = orbit.Xdot0 + dv[0], orbit.Ydot0 + dv[1], orbit.zdot_switch
+    foot, eps, out = np.zeros(2), 1.0, []
+    for _ in range(steps):
+        c = HeightConstraint(m, z0, orbit.a, float(correction_slope(m, orbit.a, Xd, Yd, zd)))
+
+        def switch(t, y, c):
+            return m.S_a(y[0], y[1]) if y[0] > m.X_mid else -1.0
+
+        switch.terminal, switch.direction = True, 1
+        sol = solve_ivp(cartesian_dynamics, (0, 5), [m.X0, m.Y0, Xd, Yd], args=(c,),
+                        events=switch, method="DOP853", rtol=1e-12, atol=1e-13)
+        (t,), (y,) = sol.t_events[0], sol.y_events[0]
+        X, Y, Xdm, Ydm = y
+        out.append((X, Y, Xdm, Ydm, t, *foot))
+        foot = foot + np.array([S * (X - m.X0), eps * D * (Y + m.Y0)])
+        eps = -eps
+        Xd, Yd, zd = Xdm, -Ydm, float(c.zdot(X, Y, Xdm, Ydm))
+    return np.array(out)
 
 
 def test_lip_conserves_L_and_orbital_energies_within_every_step():
@@ -29,6 +58,16 @@ def test_lip_conserves_L_and_orbital_energies_within_every_step():
         assert np.ptp(L) < 1e-9 and np.ptp(Ex) < 1e-9 and np.ptp(Ey) < 1e-9
         assert L[-1] == pytest.approx(L_end, abs=1e-12)
     assert np.ptp(sim.L) > 1e-3  # ... while it does change from step to step
+
+
+@pytest.mark.parametrize(("C", "T", "a"), [(1.1, 0.7, 0.02), (1.6, 0.5, 0.04), (1.2, 0.6, 0.0)])
+def test_hybrid_simulation_matches_an_independent_solve_ivp_implementation(C, T, a):
+    o = periodic_orbit(C, T, a, z0)
+    ref = reference_hybrid(o, (0.08, -0.05), 5, 0.35, 0.18)
+    sim = simulate(o, (0.08, -0.05), steps=5, S=0.35, D=0.18)
+    got = np.column_stack([sim.X, sim.Y, sim.Xdot, sim.Ydot, sim.duration, sim.footholds[:5]])
+    assert np.abs(got - ref).max() < 1e-8
+    assert np.abs(got[:, 2] - o.Xdot0).max() > 1e-3  # (the steps are off the orbit)
 
 
 def test_vlip_does_not_conserve_L():
