@@ -48,6 +48,15 @@ def _box(lx: float, ly: float, lz: float) -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
+def _set(handle, name: str, value) -> None:
+    """Assign a node property only when it changes (every assignment is a message)."""
+    cache = handle.__dict__.setdefault("_walk3lp_last", {})
+    key = value if isinstance(value, bool) else tuple(np.round(np.ravel(value), 6))
+    if cache.get(name) != key:
+        cache[name] = key
+        setattr(handle, name, value)
+
+
 class Scene:
     """Scene nodes of one walker; ``update(frame, ...)`` once per display frame."""
 
@@ -164,10 +173,11 @@ class Scene:
             pelvis = R @ np.array([s.q[2], s.q[3], s.body.h1])
             if self.follow:
                 self._offset = -np.array([pelvis[0], pelvis[1], pelvis[2] - s.body.h1])
-            self.root.position = self._offset
+            _set(self.root, "position", self._offset)
             # Ground: re-centred under the walker in whole metres along the slope.
             along = math.floor(float(s.q[2]))
-            self.ground.position = R @ np.array([along, math.floor(float(s.q[3])), 0.0])
+            _set(self.ground, "position",
+                 R @ np.array([along, math.floor(float(s.q[3])), 0.0]))
             self._update_walker(pose)
             self._update_overlay(s, R)
             self._update_push(s, R, pelvis)
@@ -193,7 +203,7 @@ class Scene:
 
     def _update_overlay(self, s: Snapshot, R: np.ndarray) -> None:
         for h in (self.legs, self.cop, self.grf):
-            h.visible = self.overlay
+            _set(h, "visible", bool(self.overlay))
         if not self.overlay:
             return
         b = s.body
@@ -226,7 +236,7 @@ class Scene:
     def _update_push(self, s: Snapshot, R: np.ndarray, pelvis: np.ndarray) -> None:
         F = np.asarray(s.push, dtype=float)
         acting = bool(np.any(F != 0.0))
-        self.push_arrow.visible = acting
+        _set(self.push_arrow, "visible", acting)
         if not acting:
             return
         b = s.body

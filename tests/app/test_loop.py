@@ -1,0 +1,216 @@
+"""WalkLoop without a browser: change detection, clamping, pushes, falls, no NaN."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from app.loop import WalkLoop
+from app.settings import SPECS, Settings, frequency_range
+
+
+def run(loop: WalkLoop, seconds: float, dt: float = 1 / 60):
+    frame = None
+    for _ in range(round(seconds / dt)):
+        frame = loop.step(dt)
+    return frame
+
+
+def test_walks_forward_at_the_requested_speed():
+    loop = WalkLoop(pose=False)
+    frame = run(loop, 3.0)
+    assert not loop.walker.fallen
+    assert frame.readouts.speed == pytest.approx(1.0, abs=0.05)
+    assert frame.readouts.state == "walking"
+    assert frame.snapshot.time == pytest.approx(3.0, abs=1e-6)
+
+
+def test_requests_are_applied_only_at_the_next_step():
+    loop = WalkLoop(pose=False)
+    loop.request(speed=1.3)
+    assert loop.settings.speed == 1.0  # recorded, not applied
+    loop.step(1 / 60)
+    assert loop.settings.speed == 1.3
+    assert loop.walker.target.speed == pytest.approx(1.3)
+    frame = run(loop, 4.0)
+    assert loop.walker.parameters.speed == pytest.approx(1.3)
+    assert frame.readouts.speed == pytest.approx(1.3, abs=0.06)
+
+
+def test_unchanged_request_does_not_touch_the_walker():
+    loop = WalkLoop(pose=False)
+    walker, target = loop.walker, loop.walker.target
+    loop.request(speed=1.0, slope=0.0)
+    loop.step(1 / 60)
+    assert loop.walker is walker and loop.walker.target is target
+    assert not loop.notifications and not loop.gui_sync
+
+
+def test_unknown_setting_is_refused():
+    with pytest.raises(KeyError):
+        WalkLoop(pose=False).request(sped=1.0)
+
+
+def test_infeasible_value_is_clamped_with_a_notification():
+    loop = WalkLoop(pose=False)
+    loop.request(speed=2.0)
+    loop.step(1 / 60)
+    assert 1.3 < loop.settings.speed < 2.0
+    assert loop.gui_sync["speed"] == loop.settings.speed
+    _title, body, kind = loop.notifications[-1]
+    assert kind == "warning" and "speed" in body and "step length" in body
+    frame = run(loop, 1.0)
+    assert np.all(np.isfinite(frame.snapshot.q))
+
+
+def test_height_change_keeps_the_frequency_inside_its_range():
+    loop = WalkLoop(pose=False)
+    loop.request(height=0.8)
+    loop.step(1 / 60)
+    lo, hi = frequency_range(loop.settings.height)
+    assert lo <= loop.settings.step_frequency <= hi
+    assert "step_frequency" in loop.gui_sync
+
+
+def test_preset_sets_its_size_and_walks():
+    loop = WalkLoop(pose=False)
+    loop.request(preset="ijrr_kid")
+    loop.step(1 / 60)
+    assert (loop.settings.mass, loop.settings.height) == (30.0, 1.0)
+    assert loop.gui_sync["mass"] == 30.0
+    run(loop, 3.0)
+    assert loop.walker.parameters.body.h1 == pytest.approx(0.52)
+
+
+def test_scenario_builds_a_new_walker_and_timing_sliders_leave_it():
+    loop = WalkLoop(Settings(speed=0.8), pose=False)
+    loop.request(scenario="pseudo_passive")
+    loop.step(1 / 60)
+    assert loop.walker.gait.name == "pseudo_passive"
+    run(loop, 2.0)
+    assert not loop.walker.fallen
+    loop.request(step_frequency=1.8)
+    loop.step(1 / 60)
+    assert loop.settings.scenario == "custom"
+    assert loop.gui_sync["scenario"] == "custom"
+    assert loop.walker.gait.name == "periodic"
+
+
+def test_push_starts_at_the_requested_phase_and_is_reported():
+    loop = WalkLoop(pose=False)
+    run(loop, 1.0)
+    loop.request_push("left", 5.0, 0.2, 50.0)
+    loop.step(1 / 60)
+    assert loop.pushes_started == 1
+    (p,) = loop.walker.pushes
+    weight = loop.walker.model.weight
+    assert p.force == pytest.approx((0.0, 0.05 * weight))
+    assert p.end - p.start == pytest.approx(0.2)
+    T = loop.walker.gait.t_stride
+    # The push starts when the stride is half done.
+    stride_start = loop.walker.time - loop.walker.t
+    frac = ((p.start - stride_start) / T) % 1.0
+    assert frac == pytest.approx(0.5, abs=1e-6)
+    seen = False
+    for _ in range(120):
+        frame = loop.step(1 / 60)
+        if np.any(frame.push):
+            seen = True
+            assert frame.readouts.state == "recovering"
+    assert seen
+
+
+def test_fall_gives_a_notification_and_a_reset():
+    loop = WalkLoop(pose=False)
+    run(loop, 0.5)
+    loop.request_push("forward", 60.0, 0.8, 0.0)
+    fell = False
+    for _ in range(240):
+        frame = loop.step(1 / 60)
+        fell = fell or frame.fallen
+        assert np.all(np.isfinite(frame.snapshot.q))
+    assert fell and loop.falls >= 1
+    assert not loop.walker.fallen
+    assert any(kind == "error" and "fell" in title for title, _, kind in loop.notifications)
+    frame = run(loop, 2.0)
+    assert frame.readouts.state in ("walking", "recovering")
+
+
+def test_repeated_quick_falls_revert_to_walkable_settings():
+    loop = WalkLoop(pose=False)
+    run(loop, 4.0)  # the defaults become "stable"
+    loop.request(speed=1.5)
+    loop.step(1 / 60)
+    for _ in range(6):  # knock it over right after every reset
+        loop.request_push("forward", 80.0, 1.0, 0.0)
+        run(loop, 0.6)
+    assert loop.settings.speed == 1.0
+    assert loop.gui_sync.get("speed") == 1.0
+
+
+def test_pause_and_rate():
+    loop = WalkLoop(pose=False)
+    loop.set_paused(True)
+    t = loop.walker.time
+    frame = loop.step(0.5)
+    assert loop.walker.time == t and frame.readouts.state == "paused"
+    loop.set_paused(False)
+    loop.set_rate(0.5)
+    loop.step(0.05)
+    assert loop.walker.time - t == pytest.approx(0.025)
+    loop.set_rate(10.0)
+    assert loop.rate == 2.0
+    loop.set_rate(float("nan"))
+    assert loop.rate == 1.0
+
+
+def test_pose_is_computed_for_the_scene():
+    frame = WalkLoop().step(1 / 60)
+    assert {"hip_left", "knee_right", "ankle_left"} <= set(frame.pose.joints)
+    for v in frame.pose.joints.values():
+        assert np.all(np.isfinite(v))
+
+
+def _slider(name: str):
+    s = SPECS[name]
+    n = round((s.high - s.low) / s.step)
+    return st.integers(0, n).map(lambda k: round(s.low + k * s.step, 6))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mass=_slider("mass"), height=_slider("height"), speed=_slider("speed"),
+       freq=st.floats(0.0, 1.0), ds=_slider("double_support"), slope=_slider("slope"),
+       drag=_slider("drag"), torso=_slider("torso_angle"), gravity=_slider("gravity"),
+       cost=_slider("input_cost"), natural=st.booleans(), width=_slider("step_width"),
+       preset=st.sampled_from(["human", "human", "ijrr_adult", "ijrr_kid"]))
+def test_any_slider_combination_gives_finite_readouts(mass, height, speed, freq, ds, slope,
+                                                      drag, torso, gravity, cost, natural,
+                                                      width, preset):
+    loop = WalkLoop(pose=True)
+    run(loop, 0.3)
+    lo, hi = frequency_range(height)
+    loop.request(mass=mass, height=height, speed=speed, step_frequency=lo + freq * (hi - lo),
+                 double_support=ds, slope=slope, drag=drag, torso_angle=torso,
+                 gravity=gravity, input_cost=cost, natural_width=natural, step_width=width,
+                 preset=preset)
+    for _ in range(90):
+        frame = loop.step(1 / 30)
+        values = frame.readouts.as_dict()
+        for k, v in values.items():
+            if isinstance(v, float):
+                assert math.isfinite(v), k
+        assert np.all(np.isfinite(frame.snapshot.q))
+        for v in frame.pose.joints.values():
+            assert np.all(np.isfinite(v))
+    s = loop.settings
+    for name, spec in SPECS.items():
+        v = getattr(s, name)
+        if name == "step_frequency":
+            lo, hi = frequency_range(s.height)
+            assert lo - 1e-6 <= v <= hi + 1e-6
+        else:
+            assert spec.low <= v <= spec.high, name
