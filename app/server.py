@@ -99,6 +99,7 @@ class App:
                     self.server.gui.add_markdown("Analysis panel not available.")
         self.scene = Scene(self.server, self.loop.walker.model.body)
         self.last_frame = None
+        self._shown = self.loop.settings
 
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
@@ -189,9 +190,10 @@ class App:
             if sc.prints is not None:
                 sc.prints.visible = flags["footprints"]
         sc.update(frame)
-        if loop.gui_sync:
+        if loop.gui_sync or loop.settings is not self._shown:
             values, loop.gui_sync = loop.gui_sync, {}
             self.gui.sync(values)
+            self._shown = loop.settings
         while loop.notifications:
             self.notify(*loop.notifications.pop(0))
         self.gui.plots.enabled = flags["plots"]
