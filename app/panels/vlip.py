@@ -62,8 +62,21 @@ __all__ = ["VlipPanel"]
 
 FloatArray = NDArray[np.float64]
 
-#: Steps simulated per walker chunk (the plots show the current chunk).
+#: Steps simulated per walker chunk (extensions), and for the first chunk after a parameter
+#: change or push (short, so that it is ready before the support change it starts at).
 CHUNK_STEPS = 30
+FIRST_STEPS = 8
+#: Steps shown in the per-step and Poincaré plots after a parameter change or push.
+PLOT_STEPS = 30
+#: A new chunk starts at the first support change at least this far ahead [s].
+SWITCH_MARGIN = 0.25
+#: The next chunk is requested this many steps before the current one ends.
+EXTEND_AHEAD = 4
+#: Largest walker time step per frame [s] (a stalled frame does not jump far).
+MAX_DT = 0.25
+#: CoM trail points and footholds kept in the scene.
+TRAIL_POINTS = 240
+TRAIL_FEET = 16
 #: Labels and colours of the 3LP stride-start error components (control.py's ``E``).
 E_LABELS = ("x1-X2 x [m]", "x1-X2 y [m]", "x1-X3 x [m]", "x1-X3 y [m]", "x1dot x [m/s]",
             "x1dot y [m/s]")
@@ -90,7 +103,9 @@ class Chunk:
 
     ``base`` (2,) world ``(x, y)`` of the simulation's first stance foot [m]; ``flip`` +1 or
     -1, the world sign of the simulation's ``y`` axis; ``swing`` the swing-foot constraints
-    of each step; ``t0`` [s] panel time at which the chunk starts.
+    of each step; ``t0`` [s] panel time at which the chunk starts; ``v0`` the perturbation
+    ``(dXdot, dYdot, dzdot)`` [1/s, 1/s, m/s] of its first post-impact state from the orbit's
+    (the ``perturbation`` given to ``simulate``).
     """
 
     sim: Simulation
@@ -98,6 +113,7 @@ class Chunk:
     flip: float
     swing: list[SwingFoot]
     t0: float
+    v0: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def end_time(self) -> float:
@@ -118,12 +134,14 @@ class Chunk:
 
 @dataclass
 class Analysis:
-    """What the worker computed for one parameter set (or one push)."""
+    """What the worker computed for one parameter set or push: the orbit, its return-map
+    eigenvalues (None if a perturbed step is not regular), ``PLOT_STEPS`` simulated steps
+    from the walker's new start, the plot images and the per-step data."""
 
     params: Params
-    orbit: PeriodicOrbit | None
+    orbit: PeriodicOrbit
     eig: ReturnMapEigenvalues | None
-    chunk: Chunk | None
+    sim: Simulation
     images: dict[str, np.ndarray] = field(default_factory=dict)
     per_step: tuple[FloatArray, FloatArray, FloatArray] | None = None
     message: str = ""
@@ -167,8 +185,9 @@ class VlipPanel:
         self._chunk: Chunk | None = None
         self._next_chunk: Chunk | None = None
         self._analysis: Analysis | None = None
-        self._results: queue.Queue[Analysis | Chunk] = queue.Queue()
-        self._jobs: queue.Queue[tuple[str, Any]] = queue.Queue()
+        self._results: queue.Queue[tuple[str, int, Any]] = queue.Queue()
+        self._jobs: queue.Queue[tuple[str, int, Any]] = queue.Queue()
+        self._gen = 0  # generation: a parameter change or push makes older results stale
         self._closed = threading.Event()
         self._map_cancel = threading.Event()
         self._map_thread: threading.Thread | None = None
@@ -181,8 +200,12 @@ class VlipPanel:
         self._params_dirty = True
         self._push_pending: tuple[float, float] | None = None
         self._fell_at: float | None = None
+        self._restarting = False
         self._step = -1
-        self._stance_world = np.zeros(3)
+        self._com_world: FloatArray | None = None
+        self._drawn: Chunk | None = None
+        self._trail_pts = np.zeros((0, 3))
+        self._feet: list[FloatArray] = []
         self._pending_images: dict[str, np.ndarray] = {}
         self._walker_3lp: Any = None
         self._seen_3lp: tuple[int, int, int] = (-1, -1, -1)
@@ -280,6 +303,7 @@ class VlipPanel:
         self._worker.start()
 
     # -- callbacks: flags only -----------------------------------------------------------
+    # -- callbacks: flags only -----------------------------------------------------------
     def _on_params(self, _: Any) -> None:
         self._params_dirty = True
 
@@ -288,35 +312,38 @@ class VlipPanel:
 
     def perturb(self, dv: tuple[float, float] | None = None) -> None:
         """Push the pendulum: add ``dv = (dXdot, dYdot)`` [1/s] (default: the GUI's value)
-        to its velocity at the next support change (seen by the next ``update``)."""
+        to its velocity at a coming support change (the first at least ``SWITCH_MARGIN``
+        ahead, so the walker's path stays continuous)."""
         v = self.gui_push.value if dv is None else dv
         push = (float(v[0]), float(v[1]))
         if all(math.isfinite(x) for x in push):
             self._push_pending = push
 
-    # -- the display loop ----------------------------------------------------------------
     def read_params(self) -> Params:
         """The parameters currently set in the GUI."""
         return Params(float(self.gui_C.value), float(self.gui_a.value),
                       float(self.gui_T.value), float(self.gui_z0.value),
                       float(self.gui_S.value), float(self.gui_D.value))
 
+    # -- the display loop ----------------------------------------------------------------
     def update(self, dt: float) -> None:
         """Advance the walker by ``dt`` [s] and push any finished results to the GUI."""
         if self._closed.is_set():
             return
         if not (math.isfinite(dt) and dt >= 0.0):
             dt = 0.0
+        self.frames += 1
         if self._params_dirty:
             self._params_dirty = False
             self._params = self.read_params()
-            self._jobs.put(("params", self._params))
-        self.frames += 1
+            self._gen += 1
+            self._jobs.put(("params", self._gen, (self._params, self._switch_point())))
         if self._push_pending is not None and self._chunk is not None:
             push, self._push_pending = self._push_pending, None
-            self._jobs.put(("push", (self._chunk, self._time, push)))
+            self._gen += 1
+            self._jobs.put(("push", self._gen, (self._params, push, self._switch_point())))
         self._drain_results()
-        self._time += min(dt, 0.25)
+        self._time += min(dt, MAX_DT)
         self._advance_walker()
         self._update_map_gui()
         self._poll_3lp()
@@ -328,63 +355,90 @@ class VlipPanel:
         return {"top": self.gui_top, "section": self.gui_section, "eig": self.gui_eig,
                 "map": self.gui_map, "eig3lp": self.gui_3lp_eig}
 
+    def _switch_point(self) -> tuple[Chunk, int] | None:
+        """``(chunk, k)``: the walker's chunk and the step whose end is the next support
+        change at least ``SWITCH_MARGIN`` [s] ahead (None: no usable chunk, start now)."""
+        ch = self._chunk
+        if ch is None or ch.sim.steps == 0 or self._fallen():
+            return None
+        ends = ch.t0 + ch.sim.start + ch.sim.duration
+        ahead = np.flatnonzero(ends >= self._time + SWITCH_MARGIN)
+        if ahead.size == 0:
+            return None if ch.sim.fell is not None else (ch, ch.sim.steps - 1)
+        return ch, int(ahead[0])
+
+    def _fallen(self) -> bool:
+        ch = self._chunk
+        return ch is not None and (ch.sim.fell is not None or ch.sim.steps == 0) and (
+            self._time >= ch.end_time and self._next_chunk is None)
+
     def _drain_results(self) -> None:
         while True:
             try:
-                r = self._results.get_nowait()
+                kind, gen, r = self._results.get_nowait()
             except queue.Empty:
                 return
-            if isinstance(r, Chunk):
-                self._next_chunk = r
+            if kind == "eig3lp":
+                self._pending_images["eig3lp"] = r
+                continue
+            if gen != self._gen:
+                continue  # stale: parameters changed or another push since
+            if kind == "chunk":
                 self._extend_requested = False
-            else:
+                if self._chunk is None or r.t0 <= self._time:
+                    self._set_chunk(r)
+                else:
+                    self._next_chunk = r
+                self._fell_at, self._restarting = None, False
+            elif kind == "analysis":
                 self._show_analysis(r)
+            elif kind == "message":
+                self.gui_info.content = r
+
+    def _set_chunk(self, ch: Chunk) -> None:
+        self._chunk, self._next_chunk = ch, None
+        self._step = -1
+        if ch.t0 > self._time:
+            self._time = ch.t0
 
     def _show_analysis(self, an: Analysis) -> None:
-        if an.orbit is None and not an.message:  # images only (3LP eigenvalues)
-            self._pending_images.update(an.images)
-            return
         self._analysis = an
-        if an.chunk is not None:
-            # a new parameter set or push: the walker switches at once
-            self._chunk, self._next_chunk = an.chunk, None
-            self._extend_requested = False
-            self._step = -1
         self.gui_info.content = an.message
         self._pending_images.update(an.images)
         if an.per_step is not None:
             self.gui_per_step.data = an.per_step
 
     def _advance_walker(self) -> None:
+        nxt = self._next_chunk
+        if nxt is not None and self._time >= nxt.t0:
+            self._set_chunk(nxt)
         ch = self._chunk
         if ch is None:
             return
-        if self._time >= ch.end_time:
-            if self._next_chunk is not None:
-                ch = self._chunk = self._next_chunk
-                self._next_chunk = None
-                self._step = -1
-            elif ch.sim.fell is not None or ch.sim.steps == 0:
-                self._time = ch.end_time  # fallen: freeze; restart after 2 s
+        sim = ch.sim
+        if self._time >= ch.end_time and self._next_chunk is None:
+            if sim.fell is not None or sim.steps == 0:
+                self._time = ch.end_time  # fallen: lie still, then restart on the orbit
                 if self._fell_at is None:
                     self._fell_at = time.monotonic()
-                    self.gui_info.content = (f"**fell:** {ch.sim.fell}; restarting "
-                                             "from the periodic orbit")
-                elif time.monotonic() - self._fell_at > self.restart_delay:
-                    self._fell_at = None
+                    self.gui_info.content = (f"**fell:** {sim.fell}; restarting from the "
+                                             "periodic orbit")
+                elif (time.monotonic() - self._fell_at > self.restart_delay
+                      and not self._restarting):
+                    self._restarting = True  # until the new chunk arrives
                     self._params_dirty = True
-                return
+                if sim.steps == 0:
+                    return
             else:
-                self._time = ch.end_time - 1e-9  # wait for the worker
-        sim = ch.sim
+                self._time = ch.end_time  # the worker is late: wait at the support change
         if sim.steps == 0:
             return
         tau = self._time - ch.t0
         k = int(np.clip(np.searchsorted(sim.start, tau, side="right") - 1, 0, sim.steps - 1))
         if (not self._extend_requested and self._next_chunk is None and sim.fell is None
-                and k >= sim.steps - 4):
+                and k >= sim.steps - EXTEND_AHEAD):
             self._extend_requested = True
-            self._jobs.put(("extend", ch))
+            self._jobs.put(("extend", self._gen, ch))
         p = sim.paths[k].at(tau - sim.start[k])
         com_s = np.array([[sim.S * p.X[0], sim.D * p.Y[0], p.z[0]]])
         sw = ch.swing[k].metric(p.X, p.Y, sim.S, sim.D)
@@ -392,7 +446,7 @@ class VlipPanel:
         swing[2] = max(swing[2], 0.0)
         if not (np.isfinite(com).all() and np.isfinite(swing).all()):
             return
-        self._stance_world = stance
+        self._com_world = com
         anchor = np.asarray(self.anchor, float)
         offset = anchor - np.array([com[0], 0.0, 0.0]) if self.gui_follow.value else anchor
         with self.server.atomic():
@@ -401,32 +455,29 @@ class VlipPanel:
             self._swing_foot.position = tuple(swing)
             self._stance_foot.position = tuple(stance)
             self._legs.points = np.array([[stance, com], [com, swing]], np.float32)
-            if k != self._step:
-                self._step = k
-                self._draw_step(ch, k)
+            if k != self._step or ch is not self._drawn:
+                self._step, self._drawn = k, ch
+                self._draw_step(ch, k, stance)
 
-    def _draw_step(self, ch: Chunk, k: int) -> None:
+    def _draw_step(self, ch: Chunk, k: int, stance: FloatArray) -> None:
         """Scene items that change once per step: ellipse, CoM path, footholds."""
         sim = ch.sim
         m = sim.orbit.manifold
         X, Y = m.outline(97)
         ring = ch.world(k, np.column_stack([sim.S * X, sim.D * Y, np.full_like(X, 0.002)]))
         self._ellipse.points = np.stack([ring[:-1], ring[1:]], axis=1).astype(np.float32)
-        lo = max(0, k - 3)
-        pts = []
-        for j in range(lo, k + 1):
-            s = sim.paths[j].sample(16)
-            pts.append(ch.world(j, np.column_stack([sim.S * s.X, sim.D * s.Y, s.z])))
-        path = np.vstack(pts)
+        s = sim.paths[k].sample(24)
+        path = ch.world(k, np.column_stack([sim.S * s.X, sim.D * s.Y, s.z]))
         path[:, 2] = 0.001
-        self._trail.points = np.stack([path[:-1], path[1:]], axis=1).astype(np.float32)
-        feet = np.column_stack([ch.base[0] + sim.footholds[: k + 2, 0],
-                                ch.base[1] + ch.flip * sim.footholds[: k + 2, 1],
-                                np.zeros(k + 2)])
-        self._footholds.points = feet.astype(np.float32)
-        self._footholds.colors = np.tile(np.array([[60, 60, 60]], np.uint8), (k + 2, 1))
+        self._trail_pts = np.vstack([self._trail_pts, path])[-TRAIL_POINTS:]
+        t = self._trail_pts
+        self._trail.points = np.stack([t[:-1], t[1:]], axis=1).astype(np.float32)
+        if not self._feet or np.linalg.norm(self._feet[-1] - stance) > 1e-9:
+            self._feet.append(np.asarray(stance, float).copy())
+        feet = np.array(self._feet[-TRAIL_FEET:], np.float32)
+        self._footholds.points = feet
+        self._footholds.colors = np.tile(np.array([[60, 60, 60]], np.uint8), (len(feet), 1))
 
-    # -- stability map -------------------------------------------------------------------
     def start_stability_map(self) -> bool:
         """Start a stability map in the background (False if one is running)."""
         if self._map_thread is not None and self._map_thread.is_alive():
@@ -500,78 +551,90 @@ class VlipPanel:
             self.gui_map_info.content = status
 
     # -- the worker ----------------------------------------------------------------------
+    # -- the worker ----------------------------------------------------------------------
     def _work(self) -> None:
         while not self._closed.is_set():
             try:
-                kind, arg = self._jobs.get(timeout=0.1)
+                kind, gen, arg = self._jobs.get(timeout=0.1)
             except queue.Empty:
                 continue
-            # only the newest parameter set matters
-            if kind == "params":
+            if kind in ("params", "push"):
+                # only the newest parameter set or push matters
+                later: list[tuple[str, int, Any]] = []
                 while True:
                     try:
-                        k2, a2 = self._jobs.get_nowait()
+                        later.append(self._jobs.get_nowait())
                     except queue.Empty:
                         break
-                    if k2 == "params":
-                        arg = a2
-                    else:
-                        self._jobs.put((k2, a2))
-                        break
+                for job in later:
+                    if job[0] in ("params", "push") and job[1] > gen:
+                        kind, gen, arg = job
+                    elif job[0] not in ("params", "push", "extend"):
+                        self._jobs.put(job)
             try:
                 if kind == "params":
-                    self._results.put(self._analyse(arg, None))
+                    self._do_params(gen, *arg)
                 elif kind == "push":
-                    chunk, t, push = arg
-                    self._results.put(self._analyse(self._params, (chunk, t, push)))
-                elif kind == "eig3lp":
-                    self._results.put(Analysis(self._params, None, None, None,
-                                               images={"eig3lp": _eig3lp_image(arg)},
-                                               message=""))
+                    self._do_push(gen, *arg)
                 elif kind == "extend":
-                    nxt = self._extend(arg)
+                    nxt = _continue_chunk(arg, arg.sim.steps - 1, (0.0, 0.0))
                     if nxt is not None:
-                        self._results.put(nxt)
+                        self._results.put(("chunk", gen, nxt))
+                elif kind == "eig3lp":
+                    self._results.put(("eig3lp", gen, _eig3lp_image(arg)))
             except Exception as e:  # keep the worker alive; show the error
-                self._results.put(Analysis(self._params, None, None, None,
-                                           message=f"**error:** {type(e).__name__}: {e}"))
+                self._results.put(("message", gen, f"**error:** {type(e).__name__}: {e}"))
 
-    def _extend(self, ch: Chunk) -> Chunk | None:
-        """The chunk that continues ``ch`` from its last pre-impact state."""
-        return _continue_chunk(ch, ch.sim.steps - 1, (0.0, 0.0), ch.end_time)
-
-    def _analyse(self, p: Params, push: tuple[Chunk, float, tuple[float, float]] | None
-                 ) -> Analysis:
+    def _do_params(self, gen: int, p: Params, at: tuple[Chunk, int] | None) -> None:
+        """A new parameter set: the orbit, a chunk on it from the next support change (CoM
+        position continuous, the velocity the new orbit's), then eigenvalues and plots."""
         try:
             orbit = periodic_orbit(p.C, p.T, p.a, p.z0)
         except ThreeLPError as e:
-            return Analysis(p, None, None, None, message=f"**no periodic orbit:** {e}")
+            self._results.put(("message", gen, f"**no periodic orbit:** {e}"))
+            return
+        sim = simulate(orbit, (0.0, 0.0), steps=FIRST_STEPS, S=p.S, D=p.D)
+        if at is None:
+            com = np.zeros(3) if self._com_world is None else self._com_world
+            base = com[:2] - np.array([p.S * orbit.X0, p.D * orbit.Y0])
+            chunk = _make_chunk(sim, base, 1.0, self._time)
+        else:
+            old, k = at
+            o = old.sim
+            end = o.paths[k].at(o.duration[k])
+            com = old.world(k, np.array([[o.S * end.X[0], o.D * end.Y[0], end.z[0]]]))[0]
+            flip = -old.flip * float(o.lateral[k])  # the next stance frame's lateral sign
+            base = com[:2] - np.array([p.S * orbit.X0, flip * p.D * orbit.Y0])
+            chunk = _make_chunk(sim, base, flip, old.t0 + float(o.start[k] + o.duration[k]))
+        self._results.put(("chunk", gen, chunk))
+        self._results.put(("analysis", gen, self._analyse(p, orbit, chunk.v0)))
+
+    def _do_push(self, gen: int, p: Params, dv: tuple[float, float],
+                 at: tuple[Chunk, int] | None) -> None:
+        if at is None:
+            return
+        old, k = at
+        chunk = _continue_chunk(old, k, dv, steps=FIRST_STEPS)
+        if chunk is None:
+            return
+        self._results.put(("chunk", gen, chunk))
+        self._results.put(("analysis", gen, self._analyse(p, chunk.sim.orbit, chunk.v0)))
+
+    def _analyse(self, p: Params, orbit: PeriodicOrbit, v0: tuple[float, float, float]
+                 ) -> Analysis:
+        """Eigenvalues and the plots of ``PLOT_STEPS`` steps from the chunk's start."""
         try:
             eig: ReturnMapEigenvalues | None = return_map_eigenvalues(orbit)
         except ThreeLPError:
             eig = None
-        if push is None:
-            sim = simulate(orbit, (0.0, 0.0), steps=CHUNK_STEPS, S=p.S, D=p.D)
-            base = self._stance_world[:2].copy() if self._chunk is not None else np.zeros(2)
-            chunk: Chunk | None = _make_chunk(sim, base, 1.0, self._time)
-        else:
-            old, t, dv = push
-            tau = t - old.t0
-            k = int(np.clip(np.searchsorted(old.sim.start, tau, side="right") - 1, 0,
-                            max(old.sim.steps - 1, 0)))
-            chunk = _continue_chunk(old, k, dv, old.t0 + float(old.sim.start[k]
-                                                               + old.sim.duration[k]),
-                                    keep_current=True)
-        an = Analysis(p, orbit, eig, chunk)
-        an.message = _summary(orbit, eig)
-        if chunk is not None:
-            an.images["top"] = _top_view(chunk)
-            an.images["section"] = _section(chunk.sim)
-            an.per_step = _per_step(chunk.sim)
+        sim = simulate(orbit, v0, steps=PLOT_STEPS, S=p.S, D=p.D)
+        an = Analysis(p, orbit, eig, sim, message=_summary(orbit, eig, sim))
+        an.images["top"] = _top_view(sim)
+        an.images["section"] = _section(sim)
         an.images["eig"] = _eig_image(orbit, eig)
+        an.per_step = _per_step(sim)
         return an
 
-    # -- the 3LP walker's Poincaré view -----------------------------------------------------
     def track_3lp(self, walker: Any) -> None:
         """Show the stride-start errors and closed-loop eigenvalues of a ``threelp.Walker``
         (anything with ``errors``, a list of 6-vectors ``E``, and ``controller.eigenvalues()``);
@@ -608,7 +671,7 @@ class VlipPanel:
             except (ThreeLPError, ValueError, np.linalg.LinAlgError):
                 ev = np.zeros(0, complex)
             ev = ev[np.isfinite(ev)]
-            self._jobs.put(("eig3lp", ev))
+            self._jobs.put(("eig3lp", self._gen, ev))
             rho = float(np.abs(ev).max()) if ev.size else float("nan")
             self.gui_3lp_info.content = (
                 f"time-projection controller: {ev.size} closed-loop eigenvalues, spectral "
@@ -629,72 +692,43 @@ class VlipPanel:
 
 
 # -- chunks ------------------------------------------------------------------------------
-def _make_chunk(sim: Simulation, base: FloatArray, flip: float, t0: float) -> Chunk:
+
+# -- chunks ------------------------------------------------------------------------------
+def _make_chunk(sim: Simulation, base: FloatArray, flip: float, t0: float,
+                v0: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Chunk:
+    """The chunk of ``sim`` (simulated with ``perturbation=v0``) and its swing feet."""
     swing = []
     for k in range(sim.steps):
         if k == 0:
-            Xd, Yd = sim.orbit.Xdot0, sim.orbit.Ydot0
+            Xd, Yd = sim.orbit.Xdot0 + v0[0], sim.orbit.Ydot0 + v0[1]
         else:
             Xd, Yd = float(sim.Xdot[k - 1]), -float(sim.Ydot[k - 1])
         swing.append(SwingFoot.of_orbit(sim.orbit, Xdot_plus=Xd, Ydot_plus=Yd))
-    return Chunk(sim, np.asarray(base, float), flip, swing, t0)
+    return Chunk(sim, np.asarray(base, float), flip, swing, t0, v0)
 
 
-def _continue_chunk(ch: Chunk, k: int, dv: tuple[float, float], t0: float,
-                    keep_current: bool = False) -> Chunk | None:
-    """A chunk starting after step ``k`` of ``ch`` with the velocity change ``dv`` [1/s].
+def _continue_chunk(ch: Chunk, k: int, dv: tuple[float, float], steps: int = CHUNK_STEPS
+                    ) -> Chunk | None:
+    """The chunk that starts at the support change ending step ``k`` of ``ch``, with the
+    velocity change ``dv = (dXdot, dYdot)`` [1/s] added to the post-impact velocity.
 
-    With ``keep_current`` the returned chunk also contains step ``k`` itself (so that the
-    walker can switch to it mid-step): it is re-simulated from the start of step ``k``.
+    Eq. (27): the post-impact velocity is ``(Xdot-, -Ydot-)`` and ``zdot`` is continuous;
+    the next stance foot is ``footholds[k + 1]`` (eq. 32) and its lateral axis flips.
     """
     sim, o = ch.sim, ch.sim.orbit
-    if sim.steps == 0:
+    if not 0 <= k < sim.steps:
         return None
-    if keep_current:
-        # start step k again: its post-impact state is the pre-impact state of step k-1
-        if k == 0:
-            dv0 = (0.0, 0.0, 0.0)
-        else:
-            dv0 = (float(sim.Xdot[k - 1]) - o.Xdot0, -float(sim.Ydot[k - 1]) - o.Ydot0,
-                   float(sim.zdot[k - 1]) - o.zdot_switch)
-        first = simulate(o, dv0, steps=1, S=sim.S, D=sim.D)
-        if first.steps == 0:
-            return None
-        rest_dv = (float(first.Xdot[0]) + dv[0] - o.Xdot0,
-                   -float(first.Ydot[0]) + dv[1] - o.Ydot0,
-                   float(first.zdot[0]) - o.zdot_switch)
-        rest = simulate(o, rest_dv, steps=CHUNK_STEPS, S=sim.S, D=sim.D)
-        joined = _join(first, rest)
-        base = ch.base + np.array([sim.footholds[k, 0], ch.flip * sim.footholds[k, 1]])
-        return _make_chunk(joined, base, ch.flip * float(sim.lateral[k]),
-                           ch.t0 + float(sim.start[k]))
-    dv3 = (float(sim.Xdot[k]) + dv[0] - o.Xdot0, -float(sim.Ydot[k]) + dv[1] - o.Ydot0,
-           float(sim.zdot[k]) - o.zdot_switch)
-    nxt = simulate(o, dv3, steps=CHUNK_STEPS, S=sim.S, D=sim.D)
+    v0 = (float(sim.Xdot[k]) + dv[0] - o.Xdot0, -float(sim.Ydot[k]) + dv[1] - o.Ydot0,
+          float(sim.zdot[k]) - o.zdot_switch)
+    nxt = simulate(o, v0, steps=steps, S=sim.S, D=sim.D)
     base = ch.base + np.array([sim.footholds[k + 1, 0], ch.flip * sim.footholds[k + 1, 1]])
-    return _make_chunk(nxt, base, -ch.flip * float(sim.lateral[k]), t0)
+    return _make_chunk(nxt, base, -ch.flip * float(sim.lateral[k]),
+                       ch.t0 + float(sim.start[k] + sim.duration[k]), v0)
 
-
-def _join(a: Simulation, b: Simulation) -> Simulation:
-    """Two consecutive simulations as one (``b`` starts where ``a`` ends)."""
-    n = a.steps
-    off = a.footholds[n]
-    lat = -a.lateral[-1]
-    fb = b.footholds.copy()
-    fb[:, 1] *= lat
-    fb += off
-    cat = np.concatenate
-    return Simulation(
-        a.orbit, a.S, a.D, cat([a.X, b.X]), cat([a.Y, b.Y]), cat([a.Xdot, b.Xdot]),
-        cat([a.Ydot, b.Ydot]), cat([a.zdot, b.zdot]), cat([a.sigma_X, b.sigma_X]),
-        cat([a.sigma_Y, b.sigma_Y]), cat([a.duration, b.duration]),
-        cat([a.start, b.start + a.start[-1] + a.duration[-1]]), cat([a.L, b.L]),
-        cat([a.kinetic_energy, b.kinetic_energy]), np.vstack([a.footholds[:n], fb]),
-        cat([a.lateral, lat * b.lateral]), a.paths + b.paths, b.fell)
 
 
 # -- plots -------------------------------------------------------------------------------
-def _summary(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> str:
+def _summary(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None, sim: Simulation) -> str:
     lo, hi = synchronization_interval(orbit.T, orbit.z0, orbit.g)
     lines = [f"orbit ({orbit.method}): Xdot0 = {orbit.Xdot0:.4f} 1/s, "
              f"Ydot0 = {orbit.Ydot0:.4f} 1/s, D_X = {orbit.D_X:.4f}, D_Y = {orbit.D_Y:.4f}",
@@ -706,28 +740,36 @@ def _summary(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> str:
         ev = ", ".join(f"{abs(e):.4f}" for e in eig.eigenvalues)
         lines.append(f"|eigenvalues| = {ev}: "
                      f"{'asymptotically stable' if eig.stable else 'not asymptotically stable'}")
+    if sim.fell is not None:
+        lines.append(f"the pendulum falls after {sim.steps} steps: {sim.fell}")
     return "  \n".join(lines)
 
 
-def _top_view(ch: Chunk) -> np.ndarray:
-    sim = ch.sim
+def _top_view(sim: Simulation, steps: int = 10) -> np.ndarray:
+    """Fig. 5 left: the first ``steps`` steps, stance feet, CoM, and the part of the
+    switching ellipse (eq. 31) where each step ends (world frame of ``sim``)."""
     fig, ax = _figure()
-    if sim.steps:
+    n = min(steps, sim.steps)
+    if n:
         _, p = sim.com(24)
-        ax.plot(p[:, 0], p[:, 1] * ch.flip, color="tab:orange", lw=1.2, label="CoM")
-        f = sim.footholds
-        ax.plot(f[:, 0], f[:, 1] * ch.flip, "ks", ms=4, label="footholds")
+        p = p[: 1 + 23 * n]
+        ax.plot(p[:, 0], p[:, 1], color="tab:orange", lw=1.2, label="CoM")
+        f = sim.footholds[: n + 1]
+        ax.plot(f[:, 0], f[:, 1], "ks", ms=4, label="stance feet")
         m = sim.orbit.manifold
-        X, Y = m.outline(121)
-        for k in range(min(2, sim.steps)):
-            ring = ch.world(k, np.column_stack([sim.S * X, sim.D * Y, 0 * X]))
-            ax.plot(ring[:, 0] - ch.base[0], ring[:, 1] - ch.base[1], "r--", lw=0.8,
+        X, Y = m.outline(181)
+        arc = (X > float(m.X_mid) + 0.25) & (Y > 0)
+        for k in range(n):
+            ring = sim.to_world(k, X[arc], Y[arc], 0 * X[arc])
+            ax.plot(ring[:, 0], ring[:, 1], "r-", lw=0.8,
                     label="switching ellipse" if k == 0 else None)
+        ax.set_ylim(float(min(f[:, 1].min(), -0.05)) - 0.5 * sim.D,
+                    float(max(f[:, 1].max(), 0.05)) + 0.8 * sim.D)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=7, loc="upper left")
-    ax.set_title("CoM top view", fontsize=9)
+    if n:
+        ax.legend(fontsize=7, loc="upper left", ncol=3)
+    ax.set_title(f"CoM top view (first {n} steps)", fontsize=9)
     return _render(fig)
 
 
@@ -806,8 +848,12 @@ def _map_image(res: StabilityMap, here: tuple[float, float] | None = None) -> np
     d = np.where(res.exists, res.delta, np.nan)
     if np.isfinite(d).any() and res.C.size >= 2 and res.values.size >= 2:
         dm = np.ma.masked_invalid(np.minimum(d, 2.0))
-        cs = ax.contourf(res.C, res.values, dm, levels=np.linspace(0.0, 2.0, 21),
-                         cmap="RdYlGn_r", extend="max")
+        from matplotlib.colors import BoundaryNorm
+
+        levels = np.array([0.0, 0.5, 0.7, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.4, 1.7,
+                           2.0])
+        cs = ax.contourf(res.C, res.values, dm, levels=levels, cmap="RdYlGn_r",
+                         norm=BoundaryNorm(levels, 256), extend="max")
         fig.colorbar(cs, ax=ax, label="max |eigenvalue|")
         if (np.nanmin(d) < 1.0) and (np.nanmax(d) > 1.0):
             ax.contour(res.C, res.values, dm, levels=[1.0], colors="k", linewidths=1.2)

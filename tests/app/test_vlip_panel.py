@@ -154,20 +154,56 @@ def test_missing_orbit_is_reported_not_shown_as_nan(panel: VlipPanel):
 
 
 def test_perturbation_decays_on_a_stable_vlip_orbit(panel: VlipPanel):
-    pump(panel, lambda: walker_ready(panel))
-    chunk = panel._chunk
+    pump(panel, lambda: walker_ready(panel) and not panel._pending_images)
+    old, analysis = panel._chunk, panel._analysis
+    t_push = panel._time
     panel.perturb((0.1, 0.05))
-    pump(panel, lambda: panel._chunk is not chunk)
-    sim = panel._chunk.sim
-    assert sim.fell is None
+    pump(panel, lambda: panel._chunk is not old and panel._analysis is not analysis)
+    ch, an = panel._chunk, panel._analysis
+    # the push starts at a support change of the old chunk, at least SWITCH_MARGIN ahead
+    ends = old.t0 + old.sim.start + old.sim.duration
+    k = int(np.flatnonzero(np.isclose(ends, ch.t0))[0])
+    assert ch.t0 >= t_push + 0.25 - 1e-9
+    # ... with the velocity change added to the post-impact velocity of eq. (27)
+    o = ch.sim.orbit
+    assert ch.v0[0] == pytest.approx(old.sim.Xdot[k] + 0.1 - o.Xdot0, abs=1e-12)
+    assert ch.v0[1] == pytest.approx(-old.sim.Ydot[k] + 0.05 - o.Ydot0, abs=1e-12)
+    # the plots show PLOT_STEPS steps from the same start: the walker's first steps
+    sim = an.sim
+    assert sim.steps == 30 and sim.fell is None
+    assert np.allclose(sim.X[: ch.sim.steps], ch.sim.X, atol=1e-12)
     e = np.linalg.norm(sim.error, axis=1)
-    assert e[1] > 1e-3  # the pushed step is off the orbit ...
-    delta = return_map_eigenvalues(sim.orbit).spectral_radius
-    assert delta < 1 and e[-1] < 0.2 * e[1]  # ... and the pendulum converges back (Fig. 9)
-    # the Poincaré plots show the pushed walk: per-step L and energy of the new chunk
+    assert e[0] > 1e-2  # the pushed step is off the orbit ...
+    delta = return_map_eigenvalues(o).spectral_radius
+    assert delta < 1 and e[-1] < 0.2 * e[0]  # ... and the pendulum converges back (Fig. 9)
     pump(panel, lambda: len(panel.gui_per_step.data[0]) == sim.steps)
     assert np.allclose(panel.gui_per_step.data[1], sim.L)
+    assert np.allclose(panel.gui_per_step.data[2], sim.kinetic_energy)
     frames(panel, 120)
+    assert_shown_finite(panel)
+
+
+def test_walker_is_continuous_across_pushes_and_chunk_boundaries(panel: VlipPanel):
+    """The walker's CoM never jumps: a push re-simulates the current step and changes the
+    velocity at its end; a new chunk starts where the last one ended (30 steps each)."""
+    panel.gui_follow.value = False  # the walker frame stays at the anchor
+    pump(panel, lambda: walker_ready(panel))
+    dt = 0.05
+    chunks, coms, pushed = set(), [], False
+    for i in range(700):  # 35 s: more than one chunk of 30 steps of 0.7 s
+        panel.update(dt)
+        chunks.add(id(panel._chunk))
+        coms.append(np.asarray(panel._com.position, float).copy())
+        if i == 100 and not pushed:
+            panel.perturb((0.1, 0.05))
+            pushed = True
+        time.sleep(0.004)
+    assert len(chunks) >= 3  # the first, the pushed one, and an extension
+    c = np.array(coms)
+    jumps = np.linalg.norm(np.diff(c, axis=0), axis=1)
+    # at most the distance the CoM covers in one frame at 1.5 times the walking speed
+    assert jumps.max() < 1.5 * dt * panel.read_params().S / 0.7 * 1.5
+    assert c[-1, 0] - c[0, 0] > 0.8 * 34 * panel.read_params().S / 0.7
     assert_shown_finite(panel)
 
 
