@@ -56,7 +56,7 @@ def _add_settings(p: argparse.ArgumentParser) -> None:
                else f"{s.low:g}..{s.high:g}")
         g.add_argument(f"--{flag}", dest=name, type=float, default=None, metavar=s.unit.upper()
                        .replace(" ", "_").replace("%", "PCT").replace("/", "_PER_"),
-                       help=f"{s.help} [{s.unit}], {rng}{extra}")
+                       help=f"{s.help} [{s.unit}], {rng}{extra}".replace("%", "%%"))
     g.add_argument("--preset", choices=PRESETS, default="human",
                    help="body preset: scaled human, or seed 000's point-mass adult / kid")
     g.add_argument("--scenario", choices=SCENARIO_CHOICES, default="custom",

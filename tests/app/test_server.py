@@ -79,7 +79,7 @@ def test_infeasible_value_notifies_and_clamps(app):
     n = len(app.notification_log)
     app.gui.inputs["speed"].value = 2.0
     wait_for(lambda: len(app.notification_log) > n, timeout=5)
-    title, body, kind = app.notification_log[-1]
+    _title, body, kind = app.notification_log[-1]
     assert kind == "warning" and "speed" in body
     wait_for(lambda: app.gui.inputs["speed"].value < 2.0, timeout=5)
     assert app.gui.inputs["speed"].value == app.loop.settings.speed
