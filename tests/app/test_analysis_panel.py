@@ -1,0 +1,168 @@
+"""The analysis tab on a real viser server (no browser): jobs, plots, progress, exports."""
+
+from __future__ import annotations
+
+import io
+import socket
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+import viser
+
+from app.panels.analysis import AnalysisPanel, PlotData, singular_value_plot
+from threelp.symmetry import relaxed_stride_time
+from threelp.walker import GaitParameters
+
+
+def _free_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[viser.ViserServer]:
+    srv = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture
+def panel(server: viser.ViserServer) -> Iterator[AnalysisPanel]:
+    params = {"p": GaitParameters()}
+    tab = server.gui.add_tab_group().add_tab("Analysis")
+    p = AnalysisPanel(server, tab, lambda: params["p"])
+    p.params = params  # type: ignore[attr-defined]  # the test moves the walk
+    yield p
+    p.close()
+
+
+def _settle(p: AnalysisPanel, timeout: float = 60.0) -> list[float]:
+    """Run the display loop until the panel is idle; returns the progress values seen."""
+    seen = []
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        p.update(1 / 60)
+        seen.append(p.gui_progress.value if p.gui_progress.visible else -1.0)
+        if p.idle():
+            p.update(1 / 60)
+            return seen
+        time.sleep(0.005)
+    raise AssertionError("analysis jobs did not finish")
+
+
+def test_scenarios_fill_figs_8_to_10_on_start(panel: AnalysisPanel) -> None:
+    _settle(panel)
+    for name in ("fig8", "fig9", "fig10"):
+        assert name in panel.plots
+    data = panel.gui_fig10.data
+    assert len(data) == len(panel.gui_fig10.series) >= 6  # x + five scenarios (+ current)
+    assert all(len(a) == len(data[0]) and np.all(np.isfinite(a)) for a in data)
+    assert panel.gui_fig8.image.shape[2] == 3 and panel.gui_fig8.image.std() > 0
+    assert not panel.gui_progress.visible
+    # choosing another Fig. 10 quantity recomputes
+    panel.gui_fig10_what.value = "GRF vertical [N]"
+    panel.request("scenarios")
+    _settle(panel)
+    assert "GRF vertical" in panel.gui_fig10.title
+    assert max(np.max(a) for a in panel.gui_fig10.data[1:]) > 0.5 * 70 * 9.81
+
+
+def test_singular_values_mark_the_relaxed_time(panel: AnalysisPanel) -> None:
+    panel.request("singular_values")
+    _settle(panel)
+    p = panel.current()
+    t_relax = relaxed_stride_time(p.model(), p.ds_fraction / p.step_frequency)
+    assert f"{t_relax:.4f}" in panel.gui_status.content
+    plot = panel.plots["singular_values"]
+    marker = plot.columns["t_relax"]
+    assert plot.columns["t_stride [s]"][np.argmax(marker)] == pytest.approx(t_relax)
+    assert len(plot.columns) == 1 + 11 + 1  # x, 11 singular values of D_passive, marker
+
+
+def test_active_matrix_null_space_has_seven_dimensions() -> None:
+    """Seed 000 Fig. 5: D_active (12 x 19) keeps a 7-dimensional null space at every
+    stride time (its 12 singular values stay away from zero: 19 - 12 = 7)."""
+    plot, _ = singular_value_plot(GaitParameters(), "active", n=20)
+    sv = np.array([v for k, v in plot.columns.items() if k.startswith("sigma")])
+    assert sv.shape[0] == 12
+    rank = np.sum(sv > 1e-9 * sv.max(axis=0), axis=0)
+    assert np.all(19 - rank == 7)
+
+
+def test_efficiency_map_with_progress_and_current_point(panel: AnalysisPanel) -> None:
+    _settle(panel)
+    panel.gui_map_size.value = 12
+    calls: list[float] = []
+    original = panel._report
+    panel._report = lambda f: (calls.append(f), original(f))  # type: ignore[method-assign]
+    panel.request("efficiency")
+    _settle(panel)
+    assert calls and calls[-1] == 1.0 and all(0.0 <= c <= 1.0 for c in calls)
+    assert len(calls) > 4
+    img = panel.gui_map_image.image
+    assert img.shape[0] > 100 and img.std() > 0
+    assert not panel.gui_progress.visible
+    plot = panel.plots["efficiency"]
+    assert plot.columns["grid speeds [m/s]"].shape == (12,)
+    # moving the walk redraws the map with the new point (throttled, in the worker)
+    before = img.copy()
+    panel.params["p"] = GaitParameters(speed=1.5, step_frequency=2.1)  # type: ignore[attr-defined]
+    panel._last_check = 0.0
+    panel.update(1 / 60)
+    _settle(panel)
+    assert not np.array_equal(before, panel.gui_map_image.image)
+
+
+def test_fig11_reports_the_fit(panel: AnalysisPanel) -> None:
+    panel.request("fig11")
+    _settle(panel)
+    assert "fit" in panel.gui_status.content
+    cols = panel.plots["fig11"].columns
+    assert set(cols) >= {"speed [m/s]", "3LP optimum", "3LP fit", "paper eq. (44)",
+                         "human eq. (43)"}
+    assert np.all(np.diff(cols["3LP fit"]) < 0)
+
+
+@pytest.mark.parametrize("fmt", ["csv", "png"])
+def test_exports(panel: AnalysisPanel, fmt: str) -> None:
+    _settle(panel)
+    for name in ("fig8", "fig9", "fig10"):
+        plot = panel.plots[name]
+        data = plot.csv() if fmt == "csv" else plot.to_png()
+        if fmt == "png":
+            assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        else:
+            header = data.decode().splitlines()[0].split(",")
+            table = np.loadtxt(io.StringIO(data.decode()), delimiter=",", skiprows=1)
+            assert table.shape[1] == len(header) == len(plot.columns)
+        panel.gui_export_what.value = name
+        panel.request("export", (fmt, None))
+        _settle(panel)
+        assert f"walk3lp_{name}.{fmt}" in panel.gui_status.content
+
+
+def test_csv_pads_unequal_columns() -> None:
+    p = PlotData("x", {"a": np.arange(3.0), "b": np.arange(5.0)})
+    rows = p.csv().decode().splitlines()
+    assert rows[0] == "a,b" and len(rows) == 6 and rows[-1].startswith("nan")
+
+
+def test_errors_are_shown_not_raised(panel: AnalysisPanel) -> None:
+    panel.request("no such job")
+    _settle(panel)
+    assert "Error" in panel.gui_status.content
+
+
+def test_update_is_cheap_when_idle(panel: AnalysisPanel) -> None:
+    _settle(panel)
+    samples = []
+    for _ in range(300):
+        t0 = time.perf_counter()
+        panel.update(1 / 60)
+        samples.append(time.perf_counter() - t0)
+    assert float(np.median(samples)) < 2e-4  # [s]
