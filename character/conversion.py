@@ -1,0 +1,296 @@
+"""``pose(snapshot)``: one walker snapshot -> a thigh-shank-foot skeleton pose.
+
+The kinematic conversion of seed 001 section 4, closed form and history-free: the pose
+depends on the snapshot only (3LP positions and velocities, stride time, timing, support
+side, slope, torso angle, body), never on earlier frames.
+
+1. Pelvis height (``character.pelvis``, eqs. 19-31): the 3LP pelvis moves along the world
+   vertical down from ``l cos(phi)`` to the adaptive (ellipses + smooth maximum, default)
+   or fixed (circles + time mixture) height, then to no higher than what the feet in
+   contact can reach (a flat leading foot with ``HEEL_STRIKE_KNEE`` knee flexion, the
+   toe of a trailing foot).
+2. Ground clearance (section 4.2): the swing toe rises by
+   ``sin(pi max(0, (t - t_ds)/t_ss)) clearance l`` along the slope normal.
+3. Knee targets (eqs. 32-33): ``u_p = p + alpha pdot + p_CoP`` for the stance leg,
+   ``u_q = q + beta pdot + q_CoP`` for the swing leg; the thigh points from the hip to
+   the target on the ground, then ``character.leg.solve`` places shank and foot.
+
+Frames.  World: z up, x forward (horizontal), y left.  The slope frame (x up the slope,
+z normal) is ``threelp.walker.slope_to_world(slope)`` away.  Every segment has a local
+frame that equals the world frame in the neutral standing pose on flat ground (x
+forward, y left, z up) with its origin at the proximal joint: ``pelvis`` at the hip
+midpoint, ``torso`` at the hip midpoint (neck at ``+z trunk_length``), ``head`` at the
+neck, ``thigh_*`` at the hip (knee at ``-z thigh_length``), ``shank_*`` at the knee
+(ankle at ``-z shank_length``), ``foot_*`` at the ankle (sole at ``-z ankle_height``,
+heel at ``-x heel_length``, toe at ``+x (foot_length - heel_length)``).  World point =
+``rotate(quaternion) @ local + position``, quaternions ``wxyz`` like viser.
+
+The 3LP foot point is the middle of the foot (where the walker's CoP limits are
+centred): heel at ``X - foot_length/2``.
+
+Clinical joint angles [deg]: ``hip_flexion`` thigh forward of the (upright) pelvis,
+``knee_flexion`` shank behind the thigh, ``ankle_dorsiflexion`` toes up relative to the
+shank-perpendicular (negative: plantarflexion).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from character import leg as _leg
+from character.pelvis import COP_TRAVEL, line_height, smooth_max
+from character.timing import alpha, beta, delta, gamma
+from threelp.body import Body
+from threelp.errors import ParameterError
+from threelp.walker import Snapshot
+
+__all__ = ["ANGLES", "HEEL_STRIKE_KNEE", "JOINTS", "METHODS", "SEGMENTS", "SIDES", "Pose",
+           "pose"]
+
+SIDES = ("left", "right")
+SEGMENTS = ("pelvis", "torso", "head", "thigh_left", "shank_left", "foot_left",
+            "thigh_right", "shank_right", "foot_right")
+JOINTS = ("pelvis", "neck", "head_top", "hip_left", "knee_left", "ankle_left", "heel_left",
+          "toe_left", "hip_right", "knee_right", "ankle_right", "heel_right", "toe_right")
+ANGLES = ("hip_flexion_left", "knee_flexion_left", "ankle_dorsiflexion_left",
+          "hip_flexion_right", "knee_flexion_right", "ankle_dorsiflexion_right")
+METHODS = ("adaptive", "fixed")
+HEEL_STRIKE_KNEE = math.radians(5.0)  # knee flexion [rad] that a flat leading foot keeps
+MID_STANCE_KNEE = math.radians(6.0)  # knee flexion [rad] of the highest pelvis arcs
+STANCE_KNEE = math.radians(18.0)  # most knee flexion [rad] over a flat stance foot
+FOOT_ANCHOR = 0.9  # 3LP foot point along the foot, heel 0 .. toe 1 [foot lengths]
+ARC_FOOT = 2.0  # h of eq. (25) [foot lengths]
+ARC_SMOOTHING = 0.0  # share of eq. (21)'s alpha pdot applied to the pelvis arcs
+LANDING = 0.25  # share of single support over which the swing foot turns flat to land
+ANKLE_LIMITS = (math.radians(-30.0), math.radians(30.0))  # plantar/dorsiflexion limits of
+# the knee-target posture [rad] (a knee-toe angle within the paper's 30..170 degrees)
+REACH_MARGIN = 0.999  # a trailing toe is reached with at most this share of the reach
+
+
+@dataclass(frozen=True)
+class Pose:
+    """One skeleton pose (world frame, SI units, angles in degrees).
+
+    ``segments``: name -> (position (3,), quaternion wxyz (4,)) of the segment frame;
+    ``joints``: name -> position (3,); ``joint_angles``: clinical angles [deg];
+    ``contacts``: "left"/"right" -> foot on the ground; ``flat``: foot kept flat by the
+    IK; ``pelvis_height``: slope-normal pelvis height [m]; ``toe_lift`` [m] of the swing
+    toe; ``time`` [s] of the snapshot.
+    """
+
+    segments: dict[str, tuple[np.ndarray, np.ndarray]]
+    joints: dict[str, np.ndarray]
+    joint_angles: dict[str, float]
+    contacts: dict[str, bool]
+    flat: dict[str, bool] = field(default_factory=dict)
+    pelvis_height: float = float("nan")
+    toe_lift: float = 0.0
+    time: float = 0.0
+
+
+@dataclass(frozen=True)
+class _Geometry:
+    leg: _leg.LegGeometry
+    kt_range: tuple[float, float]
+    reach: float
+    flat_reach: float
+    flat_bend: float
+    mid_reach: float
+    l: float
+    w: float
+    foot: float
+    heel: float
+    toe: float
+    ankle: float
+    travel: float
+    trunk: float
+    head: float
+
+
+@lru_cache(maxsize=64)
+def _geometry(body: Body) -> _Geometry:
+    toe = body.foot_length - body.heel_length
+    g = _leg.LegGeometry(body.thigh_length, body.shank_length, body.ankle_height, toe,
+                         body.heel_length)
+    lo, hi = _leg.KNEE_TOE_ANGLE
+    ankle_range = (max(g.neutral_angle - ANKLE_LIMITS[1], lo),
+                   min(g.neutral_angle - ANKLE_LIMITS[0], hi))
+    Lt, Ls = g.thigh, g.shank
+    flat_reach = math.sqrt(Lt * Lt + Ls * Ls + 2 * Lt * Ls * math.cos(HEEL_STRIKE_KNEE))
+    flat_bend = math.sqrt(Lt * Lt + Ls * Ls + 2 * Lt * Ls * math.cos(STANCE_KNEE))
+    mid_reach = math.sqrt(Lt * Lt + Ls * Ls + 2 * Lt * Ls * math.cos(MID_STANCE_KNEE))
+    kt = g.knee_toe_range(ankle_range)
+    return _Geometry(g, kt, g.thigh + kt[1], flat_reach, flat_bend, mid_reach, body.h1,
+                     body.pelvis_width, body.foot_length, body.heel_length, toe, body.ankle_height,
+                     COP_TRAVEL * body.foot_length, body.trunk_length, body.head_length)
+
+
+def _qmul(a: tuple[float, float, float, float],
+          b: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw)
+
+
+def _smoothstep(x: float) -> float:
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive") -> Pose:
+    """The skeleton pose of one walker ``snapshot`` (seed 001 section 4).
+
+    ``clearance``: swing-toe lift as a fraction of the leg length ``h1`` (0..0.2);
+    ``method``: "adaptive" (eqs. 25-31, default) or "fixed" (eqs. 22-24) pelvis height.
+    """
+    if method not in METHODS:
+        raise ParameterError("method", method, reason="'adaptive' or 'fixed'")
+    if not 0.0 <= clearance <= 0.5:
+        raise ParameterError("clearance", clearance, 0.0, 0.5, "", "a fraction of h1")
+    s = snapshot
+    G = _geometry(s.body)
+    q = s.q
+    d = 1.0 if s.d >= 0 else -1.0
+    t_ds, t_ss = s.t_ds, s.t_ss
+    T = t_ds + t_ss
+    t = min(max(s.stride_time, 0.0), T)
+    phi = s.slope
+    tan_phi = math.tan(phi)
+    l, w, half_travel = G.l, G.w, 0.5 * G.travel
+    Z = l * math.cos(phi)
+
+    # eq. (19): feet relative to their hips; pdot = X3dot - x1dot
+    x1x, x1y = float(q[2]), float(q[3])
+    px, py = float(q[4]) - x1x, float(q[5]) - x1y + d * w / 2
+    qx, qy = float(q[0]) - x1x, float(q[1]) - x1y - d * w / 2
+    pdx, pdy = float(q[10]) - float(q[8]), float(q[11]) - float(q[9])
+    a_t = alpha(t, t_ds, t_ss)
+    b_t = beta(t, t_ds, t_ss)
+    # eq. (20): normalized CoPs, -1 heel .. +1 toe
+    n_p = min(max((qx - px) / l, -1.0), 1.0)
+    n_q = -n_p
+    # eq. (21)
+    a_z = a_t * ARC_SMOOTHING
+    pbx, pby = px + a_z * pdx, py + a_z * pdy
+    qbx, qby = qx + a_z * pdx, qy + a_z * pdy
+    toe_off = G.foot * (1.0 - FOOT_ANCHOR)  # toe ahead of the 3LP foot point
+    ankle_off = G.heel - G.foot * FOOT_ANCHOR  # ankle relative to the 3LP foot point
+    ah, lm = G.ankle, G.mid_reach
+    top = ah + lm  # highest candidate: the hip right above a flat ankle
+    if method == "adaptive":  # eqs. (25)-(30) around the flat ankle
+        h2 = 0.5 * ARC_FOOT * G.foot  # h/2 of eq. (25)
+        Dp, Dq = h2 * max(delta(n_p), 0.0), h2 * max(delta(n_q), 0.0)
+        z_p = line_height(-(pbx + ankle_off), -pby, Z, tan_phi, 2 * Dp, ah, lm + 2 * Dp,
+                          lm, lm + Dp)
+        z_q = line_height(-(qbx + ankle_off), -qby, Z, tan_phi, 2 * Dq, ah, lm + 2 * Dq,
+                          lm, lm + Dq)
+        z = top - smooth_max(top - z_p, top - z_q)
+    else:  # eqs. (22)-(24): circles around the CoPs
+        z_p = line_height(-(pbx + ankle_off + half_travel * n_p), -pby, Z, tan_phi, 0.0, ah,
+                          lm, lm, lm)
+        z_q = line_height(-(qbx + ankle_off + half_travel * n_q), -qby, Z, tan_phi, 0.0, ah,
+                          lm, lm, lm)
+        gm = gamma(t, t_ds, t_ss)
+        z = (1.0 - gm) * z_p + gm * z_q
+
+    # reach of the feet in contact: flat leading foot, trailing toe
+    contact_swing = t < t_ds
+    # a flat stance foot bends its knee by at most STANCE_KNEE
+    z = max(z, line_height(-(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_bend,
+                           G.flat_bend, G.flat_bend))
+    for fx, fy, inc in ((px, py, True), (qx, qy, contact_swing)):
+        if not inc:
+            continue
+        ax_rel = -(fx + ankle_off)  # 3LP hip relative to the flat ankle
+        z = min(z, line_height(min(ax_rel, 0.0), -fy, Z, tan_phi, 0.0, G.ankle,
+                               G.flat_reach, G.flat_reach, G.flat_reach))
+        r = REACH_MARGIN * G.reach
+        z = min(z, line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
+    z = max(z, 0.2 * l)
+    shift = tan_phi * (z - Z)
+    Px, Py = x1x + shift, x1y
+
+    # ground clearance (section 4.2)
+    lift = 0.0
+    if t > t_ds and t_ss > 0.0:
+        lift = math.sin(math.pi * min((t - t_ds) / t_ss, 1.0)) * clearance * l
+
+    # knee targets, eqs. (32)-(33), relative to the converted hip
+    up_x = px + a_t * pdx + ankle_off + half_travel * n_p - shift
+    up_y = py + a_t * pdy
+    uq_x = qx + b_t * pdx + ankle_off + half_travel * n_q - shift
+    uq_y = qy + b_t * pdy
+
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    q_slope = (math.cos(-phi / 2), 0.0, math.sin(-phi / 2), 0.0)
+
+    def world(x: float, y: float, zz: float) -> np.ndarray:
+        return np.array((cphi * x - sphi * zz, y, sphi * x + cphi * zz))
+
+    stance = "right" if d > 0 else "left"
+    swing = "left" if d > 0 else "right"
+    segments: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    joints: dict[str, np.ndarray] = {}
+    angles: dict[str, float] = {}
+    flat: dict[str, bool] = {}
+    g = G.leg
+    w_late = _smoothstep((t - t_ds - 0.5 * t_ss) / (0.5 * t_ss)) if t_ss > 0 else 1.0
+    w_land = _smoothstep((t - T + LANDING * t_ss) / (LANDING * t_ss)) if t_ss > 0 else 1.0
+    for side, foot_x, foot_y, hip_y, ux, uy, zt, role in (
+            (stance, float(q[4]), float(q[5]), Py - d * w / 2, up_x, up_y, 0.0, 0),
+            (swing, float(q[0]), float(q[1]), Py + d * w / 2, uq_x, uq_y, lift, 1)):
+        ey, ez = hip_y - foot_y, z - zt
+        vh = math.hypot(ey, ez)
+        ey, ez = ey / vh, ez / vh
+        tu = foot_x + toe_off
+        if role == 0:  # stance foot: flat while it reaches, then the knee-target
+            w_role = w_late  # posture blends in over the second half of single support
+        else:  # trailing / swing foot: the knee-target posture, turning flat to land
+            w_role = 1.0 - w_land
+        pitch = 0.0
+        if w_role > 0.0:
+            pitch = w_role * max(_leg.target_pitch(g, Px, vh, tu, ux, ey * uy - ez * z,
+                                                   G.kt_range), 0.0)
+        ku, kv, au, av, th_t, th_s, th_f = _leg.place(g, Px, vh, tu, pitch)
+        c, sn = math.cos(th_f), math.sin(th_f)
+        tou, tov = au + g.toe * c - g.ankle_height * sn, av - g.toe * sn - g.ankle_height * c
+        heu, hev = au - g.heel * c - g.ankle_height * sn, av + g.heel * sn - g.ankle_height * c
+        hip = world(Px, hip_y, z)
+        knee = world(ku, foot_y + kv * ey, zt + kv * ez)
+        ankle = world(au, foot_y + av * ey, zt + av * ez)
+        joints["hip_" + side] = hip
+        joints["knee_" + side] = knee
+        joints["ankle_" + side] = ankle
+        joints["heel_" + side] = world(heu, foot_y + hev * ey, zt + hev * ez)
+        joints["toe_" + side] = world(tou, foot_y + tov * ey, zt + tov * ez)
+        rho = math.atan2(-ey, ez)
+        q_leg = _qmul(q_slope, (math.cos(rho / 2), math.sin(rho / 2), 0.0, 0.0))
+        for name, th, pos in (("thigh_", th_t, hip), ("shank_", th_s, knee),
+                              ("foot_", th_f, ankle)):
+            segments[name + side] = (pos, np.array(_qmul(q_leg, (math.cos(th / 2), 0.0,
+                                                                 math.sin(th / 2), 0.0))))
+        angles["hip_flexion_" + side] = math.degrees(phi - th_t)
+        angles["knee_flexion_" + side] = math.degrees(th_s - th_t)
+        angles["ankle_dorsiflexion_" + side] = math.degrees(th_s - th_f)
+        flat[side] = th_f == 0.0
+
+    pelvis = world(Px, Py, z)
+    ta = s.torso_angle
+    st, ct = math.sin(ta), math.cos(ta)
+    neck = pelvis + np.array((st * G.trunk, 0.0, ct * G.trunk))
+    top = neck + np.array((st * G.head, 0.0, ct * G.head))
+    q_torso = np.array((math.cos(ta / 2), 0.0, math.sin(ta / 2), 0.0))
+    joints["pelvis"] = pelvis
+    joints["neck"] = neck
+    joints["head_top"] = top
+    segments["pelvis"] = (pelvis, np.array((1.0, 0.0, 0.0, 0.0)))
+    segments["torso"] = (pelvis, q_torso)
+    segments["head"] = (neck, q_torso)
+    return Pose(segments=segments, joints=joints, joint_angles=angles,
+                contacts={stance: True, swing: contact_swing}, flat=flat,
+                pelvis_height=z, toe_lift=lift, time=float(s.time))
