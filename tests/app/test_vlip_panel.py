@@ -317,3 +317,27 @@ def test_close_stops_the_threads_and_removes_the_scene(server: viser.ViserServer
     p.close()
     assert not any(t.name.startswith("vlip-") and t in threads
                    for t in threading.enumerate())
+
+
+def test_3lp_poincare_view_of_a_real_walker_after_a_push(panel: VlipPanel):
+    """Integration with ``threelp.Walker``: the stride-start errors after a push shrink
+    (the closed-loop eigenvalues are inside the unit circle)."""
+    from threelp.walker import GaitParameters, Walker
+
+    w = Walker.from_parameters(GaitParameters())
+    panel.track_3lp(w)
+    for _ in range(60):
+        w.advance(FRAME)
+    w.push((40.0, 0.0), 0.2)
+    for _ in range(600):  # 10 s
+        w.advance(FRAME)
+        assert w.fall is None
+    frames(panel, 3)
+    k, *E = panel.gui_3lp_errors.data
+    E = np.column_stack(E)
+    assert k[-1] == w.stride and E.shape[0] == min(len(w.errors), 40)
+    rho = float(np.abs(w.controller.eigenvalues()).max())
+    assert rho < 1 and f"spectral radius {rho:.3f}" in panel.gui_3lp_info.content
+    n = np.linalg.norm(E, axis=1)
+    assert n.max() > 1e-3 and n[-1] < 0.1 * n.max()
+    assert_shown_finite(panel)
