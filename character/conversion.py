@@ -64,9 +64,11 @@ MID_STANCE_KNEE = math.radians(6.0)  # knee flexion [rad] of the highest pelvis 
 STANCE_KNEE = math.radians(18.0)  # most knee flexion [rad] over a flat stance foot
 FOOT_ANCHOR = 0.9  # 3LP foot point along the foot, heel 0 .. toe 1 [foot lengths]
 ARC_FOOT = 2.0  # h of eq. (25) [foot lengths]
-ARC_SMOOTHING = 0.0  # share of eq. (21)'s alpha pdot applied to the pelvis arcs
+ARC_SMOOTHING = 1.0  # share of eq. (21)'s alpha pdot applied to the pelvis arcs
+PUSH_OFF_KNEE = math.radians(30.0)  # stance knee flexion [rad] at the opposite heel strike
+HEEL_OFF = 0.5  # share of single support after which the stance knee starts to flex
 LANDING = 0.25  # share of single support over which the swing foot turns flat to land
-ANKLE_LIMITS = (math.radians(-30.0), math.radians(30.0))  # plantar/dorsiflexion limits of
+ANKLE_LIMITS = (math.radians(-30.0), math.radians(15.0))  # plantar/dorsiflexion limits of
 # the knee-target posture [rad] (a knee-toe angle within the paper's 30..170 degrees)
 REACH_MARGIN = 0.999  # a trailing toe is reached with at most this share of the reach
 
@@ -203,14 +205,15 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     # a flat stance foot bends its knee by at most STANCE_KNEE
     z = max(z, line_height(-(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_bend,
                            G.flat_bend, G.flat_bend))
-    for fx, fy, inc in ((px, py, True), (qx, qy, contact_swing)):
-        if not inc:
-            continue
+    w_land = _smoothstep((t - T + LANDING * t_ss) / (LANDING * t_ss)) if t_ss > 0 else 1.0
+    for fx, fy, slack in ((px, py, 0.0), (qx, qy, 0.0 if contact_swing else (1.0 - w_land) * l)):
+        # a flat leading foot (landing or landed) reaches with HEEL_STRIKE_KNEE
         ax_rel = -(fx + ankle_off)  # 3LP hip relative to the flat ankle
-        z = min(z, line_height(min(ax_rel, 0.0), -fy, Z, tan_phi, 0.0, G.ankle,
-                               G.flat_reach, G.flat_reach, G.flat_reach))
-        r = REACH_MARGIN * G.reach
-        z = min(z, line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
+        z = min(z, slack + line_height(min(ax_rel, 0.0), -fy, Z, tan_phi, 0.0, G.ankle,
+                                       G.flat_reach, G.flat_reach, G.flat_reach))
+        if slack == 0.0:  # a trailing toe stays within reach
+            r = REACH_MARGIN * G.reach
+            z = min(z, line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
     z = max(z, 0.2 * l)
     shift = tan_phi * (z - Z)
     Px, Py = x1x + shift, x1y
@@ -239,8 +242,9 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     angles: dict[str, float] = {}
     flat: dict[str, bool] = {}
     g = G.leg
-    w_late = _smoothstep((t - t_ds - 0.5 * t_ss) / (0.5 * t_ss)) if t_ss > 0 else 1.0
-    w_land = _smoothstep((t - T + LANDING * t_ss) / (LANDING * t_ss)) if t_ss > 0 else 1.0
+    w_ds = _smoothstep(t / t_ds) if t_ds > 0.0 else 1.0
+    w_late = (_smoothstep((t - t_ds - HEEL_OFF * t_ss) / ((1.0 - HEEL_OFF) * t_ss))
+              if t_ss > 0 else 1.0)
     for side, foot_x, foot_y, hip_y, ux, uy, zt, role in (
             (stance, float(q[4]), float(q[5]), Py - d * w / 2, up_x, up_y, 0.0, 0),
             (swing, float(q[0]), float(q[1]), Py + d * w / 2, uq_x, uq_y, lift, 1)):
@@ -248,14 +252,19 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
         vh = math.hypot(ey, ez)
         ey, ez = ey / vh, ez / vh
         tu = foot_x + toe_off
-        if role == 0:  # stance foot: flat while it reaches, then the knee-target
-            w_role = w_late  # posture blends in over the second half of single support
-        else:  # trailing / swing foot: the knee-target posture, turning flat to land
-            w_role = 1.0 - w_land
-        pitch = 0.0
-        if w_role > 0.0:
-            pitch = w_role * max(_leg.target_pitch(g, Px, vh, tu, ux, ey * uy - ez * z,
-                                                   G.kt_range), 0.0)
+        if role == 0:  # stance foot: flat while it reaches, then heel off with the knee
+            # flexing to PUSH_OFF_KNEE over the second half of single support
+            pitch = 0.0
+            if w_late > 0.0:
+                pitch = _leg.knee_pitch(g, Px, vh, tu, w_late * PUSH_OFF_KNEE)
+        else:  # trailing / swing foot: from the push-off posture to the knee-target one
+            # over double support (eq. 33), turning flat to land
+            pitch = max(_leg.target_pitch(g, Px, vh, tu, ux, ey * uy - ez * z, G.kt_range),
+                        0.0)
+            if w_ds < 1.0:
+                pitch = (w_ds * pitch + (1.0 - w_ds)
+                         * _leg.knee_pitch(g, Px, vh, tu, PUSH_OFF_KNEE))
+            pitch *= 1.0 - w_land
         ku, kv, au, av, th_t, th_s, th_f = _leg.place(g, Px, vh, tu, pitch)
         c, sn = math.cos(th_f), math.sin(th_f)
         tou, tov = au + g.toe * c - g.ankle_height * sn, av - g.toe * sn - g.ankle_height * c

@@ -31,7 +31,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["KNEE_TOE_ANGLE", "LegGeometry", "circle_meet", "place", "target_pitch"]
+__all__ = ["KNEE_TOE_ANGLE", "LegGeometry", "circle_meet", "knee_pitch", "place",
+           "target_pitch"]
 
 KNEE_TOE_ANGLE = (math.radians(30.0), math.radians(170.0))  # the paper's limits [rad]
 
@@ -116,7 +117,14 @@ def target_pitch(g: LegGeometry, hu: float, hv: float, tu: float, du: float, dv:
     ku, kv = hu + g.thigh * du / n, hv + g.thigh * dv / n
     lo, hi = kt_range
     dkt = math.hypot(ku - tu, kv)
-    if dkt > hi or dkt < lo:
+    ex, ey = tu - hu, -hv  # hip -> toe
+    cross = ex * (kv - hv) - ey * (ku - hu)
+    if cross < 0.0:  # a knee behind the hip-toe line: straight toward the toe instead
+        e = math.hypot(ex, ey)
+        if e > 1e-12:
+            ku, kv = hu + g.thigh * ex / e, hv + g.thigh * ey / e
+            dkt = math.hypot(ku - tu, kv)
+    if dkt > hi or dkt < lo:  # the admissible knee in front of the hip-toe line
         ku, kv = circle_meet(hu, hv, g.thigh, tu, 0.0, hi if dkt > hi else lo, 1.0)
     au, av = circle_meet(ku, kv, g.shank, tu, 0.0, g.lever, -1.0)
     return _pitch(g, au, av, tu)
@@ -150,3 +158,13 @@ def place(g: LegGeometry, hu: float, hv: float, tu: float, pitch: float
         if th_f < 0.0:  # unreachable even on the toe tip: keep the foot flat, leg straight
             th_f = 0.0
     return ku, kv, au, av, _angle(ku - hu, kv - hv), _angle(au - ku, av - kv), th_f
+
+
+def knee_pitch(g: LegGeometry, hu: float, hv: float, tu: float, knee: float) -> float:
+    """Foot pitch [rad] (>= 0) that gives knee flexion ``knee`` [rad] with the hip at
+    ``(hu, hv)`` and the toe at ``(tu, 0)``, the heel raised about the toe (0 if the
+    flat foot already bends the knee that much)."""
+    Lt, Ls = g.thigh, g.shank
+    r = math.sqrt(Lt * Lt + Ls * Ls + 2 * Lt * Ls * math.cos(knee))
+    au, av = circle_meet(hu, hv, r, tu, 0.0, g.lever, -1.0)  # ankle behind the toe
+    return max(_pitch(g, au, av, tu), 0.0)
