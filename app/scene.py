@@ -30,6 +30,7 @@ from threelp.walker import Snapshot, slope_to_world
 __all__ = ["FOOTPRINTS", "Scene", "slope_wxyz"]
 
 FOOTPRINTS = 24
+OVERLAY_RATE = 30.0  # [Hz]: overlay arrays are props updates (React re-renders in the client)
 BONE_COLOR = (40, 60, 90)
 JOINT_COLOR = (230, 120, 40)
 
@@ -72,6 +73,7 @@ class Scene:
         self._segments: dict[str, object] = {}
         self._prints: list[np.ndarray] = []
         self._slope = None
+        self._overlay_time = -1.0
         self.root = self.scene.add_frame("/world", show_axes=False)
         self.ground = self.scene.add_grid(
             "/world/ground", width=20.0, height=20.0, plane="xy", cell_size=0.25,
@@ -204,8 +206,10 @@ class Scene:
     def _update_overlay(self, s: Snapshot, R: np.ndarray) -> None:
         for h in (self.legs, self.cop, self.grf):
             _set(h, "visible", bool(self.overlay))
-        if not self.overlay:
+        now = time.monotonic()
+        if not self.overlay or now - self._overlay_time < 1.0 / OVERLAY_RATE:
             return
+        self._overlay_time = now
         b = s.body
         q = s.q
         H = b.h1
