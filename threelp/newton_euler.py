@@ -49,6 +49,7 @@ __all__ = [
     "SS_UNKNOWNS",
     "Parameters",
     "phase_forms",
+    "phase_forms_array",
     "solve_phase",
 ]
 
@@ -156,21 +157,28 @@ def phase_forms(p: Parameters, phase: str, r: float | np.ndarray
     external moment on the torso), ``f_i`` the force of the pelvis on body ``i``, ``F_i``
     the external force (ground on the feet, push and drag on the torso).
     """
+    C, zs = phase_forms_array(p, phase, r)
+    return {name: C[:, j] for j, name in enumerate(FORM_NAMES)}, zs
+
+
+def phase_forms_array(p: Parameters, phase: str, r: float | np.ndarray
+                      ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """``phase_forms`` stacked: ``C`` of shape ``(nr, len(FORM_NAMES), 2, NK)``."""
     _, L, eqs, named, _, nr = _assemble(p, phase, r)
     Z = _solve(L, eqs, nr)
-    horizontal: dict[str, np.ndarray] = {}
+    nf = len(FORM_NAMES)
+    F = np.empty((nr, nf, 2, L.n))
     zs: dict[str, np.ndarray] = {}
     one = np.ones(nr)
-    for name in FORM_NAMES:
+    for j, name in enumerate(FORM_NAMES):
         vec = named[name]
-        C = np.empty((nr, 2, NK))
-        for i in range(2):
-            e = np.broadcast_to(vec[i], (nr, L.n))
-            C[:, i] = e[:, L.nz:] + np.einsum("ru,ruk->rk", e[:, : L.nz], Z)
-        horizontal[name] = C
+        F[:, j, 0] = vec[0]
+        F[:, j, 1] = vec[1]
         if len(vec) == 3:
             zs[name] = np.asarray(vec[2], dtype=float).reshape(-1) * one
-    return horizontal, zs
+    Fu = F[..., : L.nz].reshape(nr, 2 * nf, L.nz)
+    C = F[..., L.nz:] + (Fu @ Z).reshape(nr, nf, 2, NK)
+    return C, zs
 
 
 def _solve(L: _Forms, eqs: list[np.ndarray], nr: int) -> np.ndarray:

@@ -46,7 +46,7 @@ from threelp.errors import ParameterError
 from threelp.flow import stride_flow
 from threelp.gait import Gait
 from threelp.model import Model
-from threelp.newton_euler import phase_forms
+from threelp.newton_euler import FORM_NAMES, phase_forms_array
 
 __all__ = [
     "LegCycle",
@@ -126,12 +126,20 @@ class StrideWrenches:
         return m
 
 
-def _val(H: dict[str, np.ndarray], V: dict[str, np.ndarray], name: str,
-         K: np.ndarray) -> np.ndarray:
-    """(n, 3) value of a ``phase_forms`` vector at knowns ``K`` (n, 20); z = 0 if unknown."""
-    xy = np.einsum("rik,rk->ri", H[name], K)
-    z = V.get(name)
-    return np.column_stack([xy, np.zeros(len(K)) if z is None else z])
+def _values(C: np.ndarray, V: dict[str, np.ndarray], K: np.ndarray
+            ) -> dict[str, np.ndarray]:
+    """(n, 3) values of every ``phase_forms`` vector at knowns ``K`` (n, 20); z = 0 where
+    the model has none."""
+    n = len(K)
+    xy = (C.reshape(n, -1, C.shape[-1]) @ K[:, :, None]).reshape(n, -1, 2)
+    out = {}
+    for j, name in enumerate(FORM_NAMES):
+        z = V.get(name)
+        v = np.empty((n, 3))
+        v[:, :2] = xy[:, j]
+        v[:, 2] = 0.0 if z is None else z
+        out[name] = v
+    return out
 
 
 def phase_wrenches(model: Model, Q: np.ndarray, R: np.ndarray, phase: str,
@@ -148,8 +156,8 @@ def phase_wrenches(model: Model, Q: np.ndarray, R: np.ndarray, phase: str,
     R = np.broadcast_to(np.asarray(R, dtype=float), (n, 13))
     K = np.column_stack([Q[:, :6], R, np.ones(n)])
     p = model.parameters
-    H, V = phase_forms(p, phase, r)
-    v = {name: _val(H, V, name, K) for name in H}
+    C, V = phase_forms_array(p, phase, r)
+    v = _values(C, V, K)
     Hh = model.pelvis_height
     inertia = p.inertia
 
@@ -185,8 +193,9 @@ def phase_wrenches(model: Model, Q: np.ndarray, R: np.ndarray, phase: str,
         if phase == "ds" and not np.all(loaded):
             idx = np.flatnonzero(~loaded)
             rc = np.clip(r[idx], _R_INSIDE, 1.0 - _R_INSIDE)
-            Hc, Vc = phase_forms(p, phase, rc)
-            Fc, Tc = _val(Hc, Vc, f"F{i}", K[idx]), _val(Hc, Vc, f"T{i}", K[idx])
+            Cc, Vc = phase_forms_array(p, phase, rc)
+            vc = _values(Cc, Vc, K[idx])
+            Fc, Tc = vc[f"F{i}"], vc[f"T{i}"]
             cop[idx] = X[idx, :2] + np.column_stack([-Tc[:, 1], Tc[:, 0]]) / Fc[:, 2:3]
         cops[i] = cop
     points = {name: v[name] for name in ("x1", "x2", "x3", "X1", "X2", "X3", "y1", "y2",
