@@ -384,10 +384,12 @@ def optimal_ds_on_trend(model: Model | None = None,
 def optimal_ds_grid(model: Model, speeds: Sequence[float] | np.ndarray,
                     frequencies: Sequence[float] | np.ndarray, *,
                     bounds: tuple[float, float] = (0.02, 0.6), method: str = "com",
-                    n: int = 96, coarse: int = 7, progress: Progress = None
+                    n: int = 96, coarse: int = 21, progress: Progress = None
                     ) -> EfficiencyGrid:
     """Fig. 12C: at every grid cell the double-support share that maximizes efficiency
-    (coarse scan + bounded refinement per cell; ``ds`` holds the optimum)."""
+    (a ``coarse``-point scan, then a bounded refinement per cell; ``ds`` holds the
+    optimum).  Off the human trend the efficiency is sharply peaked in the share (a
+    narrow ridge where the CoM barely changes speed), hence the dense scan."""
     v = np.asarray(speeds, dtype=float)
     f = np.asarray(frequencies, dtype=float)
     key = ("optgrid", model, v.tobytes(), f.tobytes(), bounds, method, n, coarse)
