@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 
-from app import skeleton
 from threelp.body import Body
 from threelp.errors import GaitError, ParameterError
 from threelp.walker import GaitParameters, Snapshot, Walker
@@ -91,6 +90,69 @@ def make_batch(params, origins, headings):
     return WalkerBatch(params, origins, headings)
 
 
+def _dims(bodies: list[Body]) -> dict[str, np.ndarray]:
+    names = ("h1", "pelvis_width", "thigh_length", "shank_length", "ankle_height",
+             "foot_length", "heel_length", "trunk_length", "head_length")
+    return {n: np.array([getattr(b, n) for b in bodies], dtype=float) for n in names}
+
+
+def bones(snaps: list[Snapshot], dims: dict[str, np.ndarray],
+          clearance: float = 0.05) -> np.ndarray:
+    """Bone end points (N, len(CROWD_BONES), 2, 3) of N stick figures (world frame, z up),
+    vectorized over the walkers (``app.skeleton.stick_pose`` for one)."""
+    n = len(snaps)
+    q = np.array([s.q for s in snaps])
+    d = np.array([s.d for s in snaps])
+    t = np.array([s.stride_time for s in snaps])
+    t_ds = np.array([s.t_ds for s in snaps])
+    t_ss = np.array([s.t_ss for s in snaps])
+    slope = np.array([s.slope for s in snaps])
+    torso = np.array([s.torso_angle for s in snaps])
+    H = dims["h1"]
+    z = np.zeros(n)
+    pelvis = np.column_stack([q[:, 2], q[:, 3], H])
+    stance = np.column_stack([q[:, 4], q[:, 5], z])
+    r = np.clip((t - t_ds) / np.maximum(t_ss, 1e-9), 0.0, 1.0)
+    lift = np.where(t > t_ds, np.sin(np.pi * r) * clearance * H, 0.0)
+    swing = np.column_stack([q[:, 0], q[:, 1], lift])
+    right = (d == 1)[:, None]
+    feet = {"right": np.where(right, stance, swing), "left": np.where(right, swing, stance)}
+    half = 0.5 * dims["pelvis_width"]
+    l1, l2 = dims["thigh_length"], dims["shank_length"]
+    j: dict[str, np.ndarray] = {"pelvis": pelvis}
+    ex = np.array([1.0, 0.0, 0.0])
+    for name, sign in (("left", 1.0), ("right", -1.0)):
+        hip = pelvis + np.column_stack([z, sign * half, z])
+        f = feet[name]
+        ankle = f + np.column_stack([z, z, dims["ankle_height"]])
+        v = ankle - hip
+        norm = np.maximum(np.linalg.norm(v, axis=1), 1e-9)
+        u = v / norm[:, None]
+        L = np.clip(norm, 1e-6, l1 + l2 - 1e-9)
+        a = (l1 * l1 - l2 * l2 + L * L) / (2 * L)
+        hh = np.sqrt(np.maximum(l1 * l1 - a * a, 0.0))
+        fwd = ex[None, :] - u[:, :1] * u
+        fn = np.linalg.norm(fwd, axis=1)
+        fwd = np.where((fn > 1e-9)[:, None], fwd / np.maximum(fn, 1e-9)[:, None], ex)
+        j[f"hip_{name}"] = hip
+        j[f"knee_{name}"] = hip + a[:, None] * u + hh[:, None] * fwd
+        j[f"ankle_{name}"] = ankle
+        j[f"toe_{name}"] = f + np.column_stack([dims["foot_length"] - dims["heel_length"], z,
+                                                z])
+    up_w = np.column_stack([np.sin(torso + slope), z, np.cos(torso + slope)])
+    c, s_ = np.cos(slope), np.sin(slope)
+    # up in the slope frame: R^T up_w with R = slope_to_world(slope)
+    up = np.column_stack([c * up_w[:, 0] + s_ * up_w[:, 2], z, -s_ * up_w[:, 0] + c * up_w[:, 2]])
+    j["neck"] = pelvis + dims["trunk_length"][:, None] * up
+    j["head_top"] = j["neck"] + dims["head_length"][:, None] * up
+    out = np.stack([np.stack([j[a_], j[b_]], axis=1) for a_, b_ in CROWD_BONES], axis=1)
+    # slope frame -> world: x' = c x - s z, z' = s x + c z
+    x, zz = out[..., 0].copy(), out[..., 2].copy()
+    out[..., 0] = c[:, None, None] * x - s_[:, None, None] * zz
+    out[..., 2] = s_[:, None, None] * x + c[:, None, None] * zz
+    return out
+
+
 def _z_to(d: np.ndarray) -> np.ndarray:
     """Quaternions (wxyz, (N, 4)) rotating +z onto the unit vectors ``d`` (N, 3)."""
     z = np.array([0.0, 0.0, 1.0])
@@ -127,6 +189,7 @@ class CrowdView:
         self.origins, self.headings = origins, headings
         self.batch = make_batch(params, origins, headings)
         self.scales = np.array([p.body.height / 1.7 for p in params])
+        self.dims = _dims([p.body for p in params])
         v, f = _capsule()
         k = n * len(CROWD_BONES)
         rng = np.random.default_rng(seed + 1)
@@ -145,18 +208,14 @@ class CrowdView:
     def draw(self, center: np.ndarray) -> None:
         """Update instance transforms; ``center`` (3,) is the main walker's pelvis."""
         snaps = self.batch.snapshots()
-        pos = np.empty((self.n, len(CROWD_BONES), 2, 3))
-        local = not hasattr(self.batch, "world_frame")
-        for i, s in enumerate(snaps):
-            j = skeleton.stick_pose(s).joints
-            pts = np.array([[j[a], j[b]] for a, b in CROWD_BONES])
-            if local:
-                c, sn = math.cos(self.headings[i]), math.sin(self.headings[i])
-                R = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
-                pts = pts @ R.T
-                pts[..., 0] += self.origins[i, 0]
-                pts[..., 1] += self.origins[i, 1]
-            pos[i] = pts
+        pos = bones(snaps, self.dims)
+        if not hasattr(self.batch, "world_frame"):  # local frames: place and turn them
+            c, sn = np.cos(self.headings), np.sin(self.headings)
+            x, y = pos[..., 0].copy(), pos[..., 1].copy()
+            pos[..., 0] = c[:, None, None] * x - sn[:, None, None] * y + self.origins[:, 0,
+                                                                                    None, None]
+            pos[..., 1] = sn[:, None, None] * x + c[:, None, None] * y + self.origins[:, 1,
+                                                                                     None, None]
         # Wrap each walker (by its pelvis) into a box around the main walker.
         pelvis = pos[:, 7, 0, :]
         d = pelvis[:, :2] - center[:2]

@@ -27,6 +27,7 @@ from app.export import export_glb, export_html
 from app.loop import WalkLoop
 from app.scene import Scene
 from app.settings import Settings
+from threelp.walker import slope_to_world
 
 __all__ = ["App"]
 
@@ -71,6 +72,7 @@ class App:
         self._export_lock = threading.Lock()
         self._crowd_request: tuple[bool, int] | None = None
         self.crowd = None
+        self._crowd_dt = 0.0
         self._running = threading.Event()
         self._thread: threading.Thread | None = None
         self.errors: list[str] = []
@@ -223,12 +225,12 @@ class App:
 
                 self.crowd = CrowdView(self.server, n)
         if self.crowd is not None:
-            if dt > 0:
-                self.crowd.advance(min(dt, 0.1))
-            if self.frames % 2 == 0:  # crowd drawn at half the display rate
+            self._crowd_dt += dt
+            if self.frames % 2 == 0:  # the crowd is stepped and drawn at half the rate
+                if self._crowd_dt > 0:
+                    self.crowd.advance(min(self._crowd_dt, 0.1))
+                self._crowd_dt = 0.0
                 s = frame.snapshot
-                from threelp.walker import slope_to_world
-
                 pelvis = slope_to_world(s.slope) @ np.array([s.q[2], s.q[3], s.body.h1])
                 self.crowd.draw(pelvis)
 
