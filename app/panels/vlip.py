@@ -188,6 +188,7 @@ class VlipPanel:
         self._results: queue.Queue[tuple[str, int, Any]] = queue.Queue()
         self._jobs: queue.Queue[tuple[str, int, Any]] = queue.Queue()
         self._gen = 0  # generation: a parameter change or push makes older results stale
+        self._inflight: int | None = None  # generation of the params/push job under way
         self._closed = threading.Event()
         self._map_cancel = threading.Event()
         self._map_thread: threading.Thread | None = None
@@ -337,10 +338,13 @@ class VlipPanel:
             self._params_dirty = False
             self._params = self.read_params()
             self._gen += 1
+            self._inflight = self._gen
             self._jobs.put(("params", self._gen, (self._params, self._switch_point())))
-        if self._push_pending is not None and self._chunk is not None:
+        if (self._push_pending is not None and self._chunk is not None
+                and self._inflight is None):  # (a push waits for a new orbit's first chunk)
             push, self._push_pending = self._push_pending, None
             self._gen += 1
+            self._inflight = self._gen
             self._jobs.put(("push", self._gen, (self._params, push, self._switch_point())))
         self._drain_results()
         self._time += min(dt, MAX_DT)
@@ -357,8 +361,9 @@ class VlipPanel:
 
     def _switch_point(self) -> tuple[Chunk, int] | None:
         """``(chunk, k)``: the walker's chunk and the step whose end is the next support
-        change at least ``SWITCH_MARGIN`` [s] ahead (None: no usable chunk, start now)."""
-        ch = self._chunk
+        change at least ``SWITCH_MARGIN`` [s] ahead (None: no usable chunk, start now). A
+        chunk waiting to start (``_next_chunk``) is where the walker is going: it counts."""
+        ch = self._next_chunk if self._next_chunk is not None else self._chunk
         if ch is None or ch.sim.steps == 0 or self._fallen():
             return None
         ends = ch.t0 + ch.sim.start + ch.sim.duration
@@ -381,8 +386,16 @@ class VlipPanel:
             if kind == "eig3lp":
                 self._pending_images["eig3lp"] = r
                 continue
+            if kind == "extension":  # valid while the walker is on the chunk it extends
+                src, nxt = r
+                if src is self._chunk and self._next_chunk is None:
+                    self._next_chunk = nxt
+                    self._extend_requested = False
+                continue
             if gen != self._gen:
                 continue  # stale: parameters changed or another push since
+            if kind in ("chunk", "message", "done"):
+                self._inflight = None
             if kind == "chunk":
                 self._extend_requested = False
                 if self._chunk is None or r.t0 <= self._time:
@@ -397,6 +410,7 @@ class VlipPanel:
 
     def _set_chunk(self, ch: Chunk) -> None:
         self._chunk, self._next_chunk = ch, None
+        self._extend_requested = False
         self._step = -1
         if ch.t0 > self._time:
             self._time = ch.t0
@@ -567,9 +581,10 @@ class VlipPanel:
                     except queue.Empty:
                         break
                 for job in later:
-                    if job[0] in ("params", "push") and job[1] > gen:
-                        kind, gen, arg = job
-                    elif job[0] not in ("params", "push", "extend"):
+                    if job[0] in ("params", "push"):
+                        if job[1] > gen:
+                            kind, gen, arg = job
+                    else:
                         self._jobs.put(job)
             try:
                 if kind == "params":
@@ -579,7 +594,7 @@ class VlipPanel:
                 elif kind == "extend":
                     nxt = _continue_chunk(arg, arg.sim.steps - 1, (0.0, 0.0))
                     if nxt is not None:
-                        self._results.put(("chunk", gen, nxt))
+                        self._results.put(("extension", gen, (arg, nxt)))
                 elif kind == "eig3lp":
                     self._results.put(("eig3lp", gen, _eig3lp_image(arg)))
             except Exception as e:  # keep the worker alive; show the error
@@ -611,11 +626,10 @@ class VlipPanel:
 
     def _do_push(self, gen: int, p: Params, dv: tuple[float, float],
                  at: tuple[Chunk, int] | None) -> None:
-        if at is None:
-            return
-        old, k = at
-        chunk = _continue_chunk(old, k, dv, steps=FIRST_STEPS)
+        old, k = at if at is not None else (None, -1)
+        chunk = None if old is None else _continue_chunk(old, k, dv, steps=FIRST_STEPS)
         if chunk is None:
+            self._results.put(("done", gen, None))  # nothing to push (fallen, restarting)
             return
         self._results.put(("chunk", gen, chunk))
         self._results.put(("analysis", gen, self._analyse(p, chunk.sim.orbit, chunk.v0)))

@@ -141,15 +141,34 @@ def test_controls_change_the_orbit_and_plots(panel: VlipPanel):
     assert_shown_finite(panel)
 
 
-def test_missing_orbit_is_reported_not_shown_as_nan(panel: VlipPanel):
+@pytest.mark.slow
+def test_corner_of_the_control_ranges_walks_without_nan(panel: VlipPanel):
     pump(panel, lambda: walker_ready(panel))
     panel.gui_T.value = 0.4
     panel.gui_z0.value = 1.2
     panel.gui_a.value = 0.05
     panel.gui_C.value = 2.5
     pump(panel, lambda: panel._analysis.params.C == 2.5 and panel._analysis.params.z0 == 1.2)
+    o = panel._analysis.orbit
+    assert o.check() < 1e-9 and o.D_X > 0  # the orbit exists there (found by shooting)
+    frames(panel, 60)
+    assert panel._chunk.sim.orbit is o
+    assert_shown_finite(panel)
+
+
+def test_missing_orbit_is_reported_and_the_walker_keeps_walking(panel: VlipPanel):
+    from app.panels.vlip import Params
+
+    pump(panel, lambda: walker_ready(panel))
+    chunk = panel._chunk
+    # beyond the sliders (T = 0.1 s, a = 0.1 m): the CoM would start ahead of the foot
+    panel._gen += 1
+    panel._jobs.put(("params", panel._gen, (Params(C=1.1, a=0.1, T=0.1), None)))
+    pump(panel, lambda: "no periodic orbit" in panel.gui_info.content)
+    assert "support-foot shift" in panel.gui_info.content
+    t0 = panel._time
     frames(panel, 30)
-    assert panel._analysis.orbit is not None or "no periodic orbit" in panel.gui_info.content
+    assert panel._chunk is chunk and panel._time > t0
     assert_shown_finite(panel)
 
 
@@ -183,6 +202,19 @@ def test_perturbation_decays_on_a_stable_vlip_orbit(panel: VlipPanel):
     assert_shown_finite(panel)
 
 
+def test_a_push_right_after_a_parameter_change_applies_both(panel: VlipPanel):
+    pump(panel, lambda: walker_ready(panel))
+    panel.gui_C.value = 1.3
+    panel.update(FRAME)
+    panel.perturb((0.1, 0.0))
+    pump(panel, lambda: panel._chunk.sim.orbit.C == 1.3 and panel._chunk.v0[0] != 0.0
+         and panel._analysis.orbit.C == 1.3)
+    # the push acts on the new orbit (the walker was on it: its pre-impact Xdot is Xdot0)
+    assert panel._chunk.v0[0] == pytest.approx(0.1, abs=1e-9)
+    assert np.abs(panel._analysis.sim.error[0]).max() > 1e-2
+
+
+@pytest.mark.slow
 def test_walker_is_continuous_across_pushes_and_chunk_boundaries(panel: VlipPanel):
     """The walker's CoM never jumps: a push re-simulates the current step and changes the
     velocity at its end; a new chunk starts where the last one ended (30 steps each)."""
