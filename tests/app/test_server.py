@@ -131,3 +131,50 @@ def test_stops_cleanly():
     a.stop()
     assert not thread.is_alive()
     assert not a.errors
+
+
+def test_skeleton_is_built_from_character_meshes(app):
+    import character
+
+    from app import skeleton
+
+    if not (skeleton.HAVE_CHARACTER and hasattr(character, "segment_meshes")):
+        pytest.skip("character.segment_meshes not available")
+    assert app.scene.segment_names == sorted(character.SEGMENTS)
+    pose = app.scene.last_pose
+    for name in character.SEGMENTS:
+        pos, wxyz = pose.segments[name]
+        assert np.all(np.isfinite(pos)) and abs(np.linalg.norm(wxyz) - 1) < 1e-6
+
+
+def test_height_change_rebuilds_the_body(app):
+    app.gui.inputs["height"].value = 1.5
+    wait_for(lambda: app.loop.walker.parameters.body.height == pytest.approx(1.5), timeout=30)
+    wait_for(lambda: app.scene._body is not None
+             and app.scene._body.height == pytest.approx(1.5), timeout=10)
+    assert app.gui.inputs["step_frequency"].max == pytest.approx(3 * (1.7 / 1.5) ** 0.5,
+                                                                 abs=0.01)
+    app.gui.inputs["height"].value = 1.7
+    wait_for(lambda: app.loop.walker.parameters.body.height == pytest.approx(1.7), timeout=30)
+    assert not app.errors
+
+
+def test_glb_export(app, tmp_path):
+    import character
+
+    from tests.app.gltf_check import validate_glb
+
+    if not callable(getattr(character, "record", None)):
+        pytest.skip("character.record not available")
+    data = app.export("glb", 1.0, 30, "clip", None)
+    assert data is not None, app.notification_log[-1:]
+    assert data[:4] == b"glTF"
+    path = tmp_path / "clip.glb"
+    path.write_bytes(data)
+    validate_glb(path)
+    assert app.exports[-1][:2] == ("glb", "clip.glb")
+    assert not app.gui.gui_progress.visible
+
+
+def test_side_panels_are_wired(app):
+    assert set(app.panels) == {"vlip", "analysis"}
