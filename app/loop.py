@@ -122,8 +122,13 @@ class WalkLoop:
             del self.notifications[:-50]
 
     def _build(self, settings: Settings) -> Walker:
+        """A walker on the periodic orbit of ``settings``, where the current one stands
+        (its stance foot), so a rebuild does not make the skeleton jump."""
         params, gait = solve(settings)
         w = Walker(gait.model, gait, input_cost=params.input_cost, parameters=params)
+        old = getattr(self, "walker", None)
+        if old is not None and np.all(np.isfinite(old.q[4:6])):
+            w.q[0:6] += np.tile(old.q[4:6], 3)
         self.readouts.reset()
         self._since_reset = 0.0
         return w

@@ -214,3 +214,16 @@ def test_any_slider_combination_gives_finite_readouts(mass, height, speed, freq,
             assert lo - 1e-6 <= v <= hi + 1e-6
         else:
             assert spec.low <= v <= spec.high, name
+
+
+def test_rebuilding_the_walker_keeps_its_place():
+    loop = WalkLoop(Settings(speed=0.8), pose=False)
+    run(loop, 3.0)
+    x = loop.walker.q[4]
+    loop.request(scenario="stage_walking")
+    frame = loop.step(1 / 60)
+    assert loop.walker.gait.name == "stage_walking"
+    assert abs(frame.snapshot.q[4] - x) < 1e-9
+    loop.request_reset()
+    frame = loop.step(1 / 60)
+    assert abs(frame.snapshot.q[4] - x) < 1e-9
