@@ -205,6 +205,17 @@ class App:
                 if loop.walker.transition_warning else ""
             self.gui.show_readouts(frame.readouts, extra)
         self._crowd_frame(wall_dt * (0.0 if loop.paused else loop.rate), frame)
+        vlip = self.panels.get("vlip")
+        if vlip is not None:
+            try:
+                if hasattr(vlip, "track_3lp"):
+                    vlip.track_3lp(loop.walker)  # cheap for the same walker
+                if hasattr(vlip, "anchor"):  # the VLIP walker beside the skeleton on screen
+                    s = frame.snapshot
+                    x = float(slope_to_world(s.slope)[0] @ [s.q[2], s.q[3], s.body.h1])
+                    vlip.anchor = np.array([x + float(self.scene._offset[0]), 1.5, 0.0])
+            except Exception:
+                self.errors.append(traceback.format_exc())
         for p in self.panels.values():
             try:
                 p.update(wall_dt)
