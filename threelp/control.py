@@ -44,7 +44,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
 
 from threelp.dlqr import ControlError, dlqr
 from threelp.errors import check_range
@@ -90,6 +89,8 @@ def mirror_R(R: np.ndarray) -> np.ndarray:
 # lateral steps overshoot the 0.7 h1 width limit (tests/threelp/test_walker.py scans both).
 SAGITTAL = [0, 2, 4, 6]
 SAGITTAL_WEIGHT = 0.1
+LATERAL = [1, 3, 5, 7]
+LATERAL_WEIGHT = 1.0
 STEP_MARGIN = 0.99  # the controller keeps its landing steps inside 95 % of the limits
 HOLD_FRACTION = 0.9  # hip corrections freeze in the last 10 % of single support
 HIP_COLUMNS = (0, 1, 4, 5)  # U_h sag, U_h lat, V_h sag, V_h lat inside R
@@ -149,6 +150,7 @@ class TimeProjection:
         ankle_w = 1.0 / (model.normal_load * cop / 0.1) ** 2
         wts = np.array([hip_w, hip_w, ankle_w, ankle_w, hip_w, hip_w, ankle_w, ankle_w])
         wts[SAGITTAL] *= SAGITTAL_WEIGHT
+        wts[LATERAL] *= LATERAL_WEIGHT
         Rw = np.diag(wts[free]) * scale
         KF, P, _ = dlqr(At[rows], Bt[rows], Q, Rw)
         KV = Gi @ C_hat @ (A_hat - BF @ KF)
@@ -312,22 +314,25 @@ class TimeProjection:
 def _step_limited_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                         s0: np.ndarray, Sz: np.ndarray, smax: np.ndarray, z0: np.ndarray
                         ) -> np.ndarray:
-    """``argmin |M z - r|`` in the box with the landing step ``|s0 + Sz z| <= smax``
-    (SLSQP; used only when the box solution would step beyond the limits).  If no input
-    keeps the step inside, the step closest to the limits wins."""
-    H = M.T @ M
-    f = M.T @ r
-    cons = {"type": "ineq",
-            "fun": lambda z: np.concatenate([smax - (s0 + Sz @ z), smax + (s0 + Sz @ z)]),
-            "jac": lambda z: np.vstack([-Sz, Sz])}
-    bounds = list(zip(np.where(np.isfinite(lo), lo, None), np.where(np.isfinite(hi), hi, None),
-                      strict=True))
-    scale = max(1.0, float(np.abs(H).max()))
-    res = minimize(lambda z: (0.5 * z @ H @ z - f @ z) / scale, z0,
-                   jac=lambda z: (H @ z - f) / scale, bounds=bounds, constraints=[cons],
-                   method="SLSQP", options={"maxiter": 50, "ftol": 1e-12})
-    z = np.clip(res.x, lo, hi)
-    return z if np.all(np.isfinite(z)) else z0
+    """``argmin |M z - r|`` in the box with the landing step ``|s0 + Sz z| <= smax``.
+
+    Used only when the box solution steps beyond the limits: the violated step components
+    are pinned to the limit by heavily weighted rows (an active set, at most two passes),
+    then the box solve runs again.  Pinning is exact to ``1e-6`` of the limit."""
+    z = z0
+    active: dict[int, float] = {}
+    scale = float(np.abs(M).max()) * 1e4
+    for _ in range(3):
+        s = s0 + Sz @ z
+        new = {i: math.copysign(smax[i], s[i]) for i in range(len(s))
+               if i not in active and abs(s[i]) > smax[i] * (1 + 1e-6)}
+        if not new:
+            break
+        active.update(new)
+        rows = [scale * Sz[i] / smax[i] for i in active]
+        rhs = [scale * (v - s0[i]) / smax[i] for i, v in active.items()]
+        z = _box_lstsq(np.vstack([M, *rows]), np.concatenate([r, rhs]), lo, hi)
+    return z
 
 
 def _box_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:

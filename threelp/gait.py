@@ -130,7 +130,8 @@ class Gait:
 
 
 def limit_errors(gait: Gait) -> None:
-    """Raise ``GaitError`` if the gait's step length or width is beyond the model limits."""
+    """Raise ``GaitError`` if the gait's step length or width, or the pelvis or swing foot
+    over the stride (sampled at 13 times), is beyond the model limits."""
     h1 = gait.model.body.h1
     if abs(gait.step_length) > STEP_LENGTH_LIMIT * h1 * (1 + 1e-9):
         raise GaitError(
@@ -142,6 +143,16 @@ def limit_errors(gait: Gait) -> None:
             f"step width {gait.step_width:.3f} m exceeds {STEP_WIDTH_LIMIT:g} h1 = "
             f"{STEP_WIDTH_LIMIT * h1:.3f} m: raise the step frequency or impose a width",
             "step_frequency", 1.0 / gait.t_stride)
+    X = np.array([gait.state(t)[0:6] for t in np.linspace(0.0, gait.t_stride, 13)])
+    over = np.abs(X[:, 2] - X[:, 4]).max()  # pelvis ahead of / behind the stance foot
+    reach = np.abs(X[:, 0] - X[:, 2]).max()  # swing foot from the hip
+    worst = max(over, reach)
+    if worst > STEP_LENGTH_LIMIT * h1 * (1 + 1e-9):
+        what = "pelvis from the stance foot" if over >= reach else "swing foot from the hip"
+        raise GaitError(
+            f"{what} reaches {worst:.3f} m over the stride, beyond {STEP_LENGTH_LIMIT:g} h1 = "
+            f"{STEP_LENGTH_LIMIT * h1:.3f} m (slope and torso angle shift the pelvis): lower "
+            "the speed or raise the step frequency", "speed", gait.speed)
 
 
 def _scales(model: Model) -> np.ndarray:

@@ -372,6 +372,11 @@ class Walker:
             self._fall(f"pelvis {abs(q[3] - q[5]):.2f} m beside the stance foot "
                        f"(limit {STEP_WIDTH_LIMIT:g} h1 = {STEP_WIDTH_LIMIT * h1:.2f} m)")
             return False
+        reach = q[0:2] - q[2:4]
+        if abs(reach[0]) > STEP_LENGTH_LIMIT * h1 or abs(reach[1]) > STEP_LENGTH_LIMIT * h1:
+            self._fall(f"swing foot {np.hypot(*reach):.2f} m from the hip, out of the leg's "
+                       f"reach (limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
+            return False
         return True
 
     def _fall(self, reason: str) -> None:
