@@ -43,7 +43,7 @@ import numpy as np
 import viser
 from numpy.typing import NDArray
 
-from threelp.errors import ThreeLPError
+from threelp.errors import GaitError, ThreeLPError
 from threelp.vlip import (
     PeriodicOrbit,
     ReturnMapEigenvalues,
@@ -51,6 +51,7 @@ from threelp.vlip import (
     StabilityMap,
     SwingFoot,
     lambda_L,
+    lip_periodic_velocities,
     periodic_orbit,
     return_map_eigenvalues,
     simulate,
@@ -180,6 +181,8 @@ class VlipPanel:
         self.anchor = np.array([0.0, 1.5, 0.0])
         #: Wall time [s] a fallen walker lies still before it restarts on the orbit.
         self.restart_delay = 2.0
+        #: Walker time per wall time (the app may set its real-time factor, 0 to pause).
+        self.rate = 1.0
         self._params = Params()
         self._time = 0.0
         self._chunk: Chunk | None = None
@@ -202,6 +205,7 @@ class VlipPanel:
         self._push_pending: tuple[float, float] | None = None
         self._fell_at: float | None = None
         self._restarting = False
+        self._last_orbit: PeriodicOrbit | None = None  # (worker thread only)
         self._step = -1
         self._com_world: FloatArray | None = None
         self._drawn: Chunk | None = None
@@ -347,7 +351,8 @@ class VlipPanel:
             self._inflight = self._gen
             self._jobs.put(("push", self._gen, (self._params, push, self._switch_point())))
         self._drain_results()
-        self._time += min(dt, MAX_DT)
+        rate = float(self.rate) if math.isfinite(self.rate) and self.rate > 0.0 else 0.0
+        self._time += min(dt * rate, MAX_DT)
         self._advance_walker()
         self._update_map_gui()
         self._poll_3lp()
@@ -604,7 +609,7 @@ class VlipPanel:
         """A new parameter set: the orbit, a chunk on it from the next support change (CoM
         position continuous, the velocity the new orbit's), then eigenvalues and plots."""
         try:
-            orbit = periodic_orbit(p.C, p.T, p.a, p.z0)
+            orbit = self._solve_orbit(p)
         except ThreeLPError as e:
             self._results.put(("message", gen, f"**no periodic orbit:** {e}"))
             return
@@ -623,6 +628,26 @@ class VlipPanel:
             chunk = _make_chunk(sim, base, flip, old.t0 + float(o.start[k] + o.duration[k]))
         self._results.put(("chunk", gen, chunk))
         self._results.put(("analysis", gen, self._analyse(p, orbit, chunk.v0)))
+
+    def _solve_orbit(self, p: Params) -> PeriodicOrbit:
+        """``periodic_orbit`` warm-started from the last orbit (a slider moves a little at a
+        time: Newton converges in a few iterations where the 3D LIP guess may need the slow
+        continuation), falling back to the library's own strategy."""
+        last = self._last_orbit
+        orbit: PeriodicOrbit | None = None
+        if last is not None and p.a != 0.0 and last.a != 0.0:
+            new = lip_periodic_velocities(p.T, p.z0)
+            old = lip_periodic_velocities(last.T, last.z0)
+            guess = (last.D_X, last.D_Y, last.Xdot0 + float(new[0] - old[0]),
+                     last.Ydot0 + float(new[1] - old[1]))
+            try:
+                orbit = periodic_orbit(p.C, p.T, p.a, p.z0, guess=guess)
+            except GaitError:
+                orbit = None
+        if orbit is None:
+            orbit = periodic_orbit(p.C, p.T, p.a, p.z0)
+        self._last_orbit = orbit
+        return orbit
 
     def _do_push(self, gen: int, p: Params, dv: tuple[float, float],
                  at: tuple[Chunk, int] | None) -> None:
@@ -652,9 +677,14 @@ class VlipPanel:
     def track_3lp(self, walker: Any) -> None:
         """Show the stride-start errors and closed-loop eigenvalues of a ``threelp.Walker``
         (anything with ``errors``, a list of 6-vectors ``E``, and ``controller.eigenvalues()``);
-        ``None`` detaches. Call again when the app replaces its walker."""
+        ``None`` detaches. Cheap to call every frame (nothing happens for the same walker);
+        call it when the app replaces its walker."""
+        if walker is self._walker_3lp:
+            return
         self._walker_3lp = walker
         self._seen_3lp = (-1, -1, -1)
+        if walker is None:
+            self.gui_3lp_info.content = "no 3LP walker attached"
 
     def _poll_3lp(self) -> None:
         w = self._walker_3lp

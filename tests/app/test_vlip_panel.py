@@ -151,6 +151,9 @@ def test_corner_of_the_control_ranges_walks_without_nan(panel: VlipPanel):
     pump(panel, lambda: panel._analysis.params.C == 2.5 and panel._analysis.params.z0 == 1.2)
     o = panel._analysis.orbit
     assert o.check() < 1e-9 and o.D_X > 0  # the orbit exists there (found by shooting)
+    # the panel's warm-started Newton finds the library's orbit
+    ref = periodic_orbit(2.5, 0.4, 0.05, 1.2)
+    assert abs(o.Xdot0 - ref.Xdot0) < 1e-9 and abs(o.D_Y - ref.D_Y) < 1e-9
     frames(panel, 60)
     assert panel._chunk.sim.orbit is o
     assert_shown_finite(panel)
@@ -317,10 +320,24 @@ class _FakeWalker:
         self.stride += 1
 
 
+def test_rate_scales_and_pauses_the_walker(panel: VlipPanel):
+    pump(panel, lambda: walker_ready(panel))
+    panel.rate = 0.0
+    t0 = panel._time
+    x0 = np.asarray(panel._com.position).copy()
+    frames(panel, 20)
+    assert panel._time == t0 and np.array_equal(np.asarray(panel._com.position), x0)
+    panel.rate = 0.5
+    frames(panel, 20)
+    assert panel._time - t0 == pytest.approx(20 * FRAME * 0.5, rel=1e-9)
+
+
 def test_3lp_poincare_view_follows_the_walker(panel: VlipPanel):
     w = _FakeWalker()
     panel.track_3lp(w)
     frames(panel, 3)
+    panel.track_3lp(w)  # the same walker again (the app may call it every frame): no reset
+    assert panel._seen_3lp[0] == id(w)
     E0 = np.array([0.02, -0.01, 0.01, 0.005, 0.1, -0.05])
     for k in range(6):
         w.touch_down(E0 * 0.5 ** k)
