@@ -112,6 +112,8 @@ class Snapshot:
     push: np.ndarray  # (2,) total push force acting [N]
     time: float
     stride: int
+    R: np.ndarray | None = None  # (13,) inputs acting, current frame, push included
+    model: Model | None = None  # the model in effect (gravity, drag, push height)
 
     @property
     def phase(self) -> str:
@@ -256,12 +258,12 @@ class Walker:
         else:
             cop3 = ankle / N
             cop2 = np.zeros(2)
-        # ankle_lat is the moment about +x: CoP offset y = -ankle_lat / Fz? no: T_x = y F_z.
+        # CoP offset = ankle moment / normal load: x = M_(-y) / N, y = M_x / N
         return Snapshot(q=self.q.copy(), d=self.d, stride_time=self.t, t_ds=g.t_ds,
                         t_ss=g.t_ss, slope=m.slope, torso_angle=m.torso_angle, body=m.body,
                         cop_stance=self.q[4:6] + cop3, cop_swing=self.q[0:2] + cop2,
                         hip_torque=hip, ankle_torque=ankle, push=self.push_force(self.time),
-                        time=self.time, stride=self.stride)
+                        time=self.time, stride=self.stride, R=R.copy(), model=m)
 
     # -- actions -------------------------------------------------------------------------
     def push(self, force: tuple[float, float] | np.ndarray, duration: float,
