@@ -2,6 +2,9 @@
 
 Baselines measured in the same run: the same Jacobian / step with ``solve_ivp`` (DOP853,
 rtol 1e-11, event detection for the switching ellipse), and the harness's machine baseline.
+The panel (``app.panels.vlip``) part times what one display frame costs: the walker's pose
+from a step path and the swing-foot constraints, and ``VlipPanel.update`` on a real viser
+server (no browser), against the 16.7 ms of a 60 fps frame.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from scipy.integrate import solve_ivp
 from tests.benchmarks.harness import Harness, median_time
 from threelp.vlip import (
     HeightConstraint,
+    SwingFoot,
     integrate_stance,
     periodic_orbit,
     return_map_eigenvalues,
@@ -56,6 +60,11 @@ def _ivp_jacobian(orbit, step=1e-4):
 
 
 def benchmarks(h: Harness) -> None:
+    library_benchmarks(h)
+    panel_benchmarks(h)
+
+
+def library_benchmarks(h: Harness) -> None:
     orbit = periodic_orbit(1.1, 0.7, 0.02, 0.7)
     ev = return_map_eigenvalues(orbit).eigenvalues
 
@@ -107,3 +116,51 @@ def benchmarks(h: Harness) -> None:
                  note=f"{m.exists.sum()} orbits, {m.stable.sum()} stable, "
                       f"{t_map / 1600 * 1e3:.2f} ms/point vs {(t_orbit + t_jac) * 1e3:.0f} ms "
                       f"one at a time")
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def panel_benchmarks(h: Harness) -> None:
+    """The display-rate costs of the VLIP panel."""
+    orbit = periodic_orbit(1.1, 0.7, 0.02, 0.7)
+    sim = simulate(orbit, (0.05, 0.02), 8)
+    path, sw = sim.paths[3], SwingFoot.of_orbit(orbit)
+
+    def pose() -> None:
+        p = path.at(0.3)
+        sw.metric(p.X, p.Y, 0.3, 0.15)
+        sim.to_world(3, p.X, p.Y, p.z)
+
+    frame = 1.0 / 60.0
+    h.record("walker pose per frame (path + swing foot + world)", median_time(pose),
+             target=1e-3, note="spline evaluation, no ODE solve")
+    t_first = median_time(lambda: simulate(orbit, (0.05, 0.02), 8), repeat=5, warmup=1)
+    h.record("first chunk after a push: simulate 8 steps", t_first, target=0.25,
+             note="must beat the 0.25 s margin to the support change it starts at")
+    try:
+        import viser
+
+        from app.panels.vlip import VlipPanel
+    except ImportError as e:  # pragma: no cover - the app extra is not installed
+        print(f"    (panel update not timed: {e})")
+        return
+    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    try:
+        panel = VlipPanel(server, server.gui.add_tab_group().add_tab("VLIP/HZD"))
+        t0 = time.perf_counter()
+        while (panel._analysis is None or panel._pending_images) and \
+                time.perf_counter() - t0 < 30:
+            panel.update(frame)
+            time.sleep(0.005)
+        t_update = median_time(lambda: panel.update(frame), repeat=300, warmup=10)
+        h.record("VlipPanel.update, steady walking (median)", t_update, target=frame / 4,
+                 baseline_name="60 fps frame", baseline_seconds=frame)
+        panel.close()
+    finally:
+        server.stop()
