@@ -2,18 +2,36 @@
 
 The kinematic conversion of seed 001 section 4, closed form and history-free: the pose
 depends on the snapshot only (3LP positions and velocities, stride time, timing, support
-side, slope, torso angle, body), never on earlier frames.
+side, slope, torso angle, body), never on earlier frames.  ``l = h1`` is the leg length.
 
-1. Pelvis height (``character.pelvis``, eqs. 19-31): the 3LP pelvis moves along the world
-   vertical down from ``l cos(phi)`` to the adaptive (ellipses + smooth maximum, default)
-   or fixed (circles + time mixture) height, then to no higher than what the feet in
-   contact can reach (a flat leading foot with ``HEEL_STRIKE_KNEE`` knee flexion, the
-   toe of a trailing foot).
+1. Pelvis height (``character.pelvis``, eqs. 19-31).  ``p``, ``q`` (eq. 19), the
+   normalized CoPs ``n_p = clip((q_x - p_x)/l, -1, 1) = -n_q`` (eq. 20) and the smoothed
+   ``pbar = p + alpha pdot``, ``qbar = q + alpha pdot`` (eq. 21) give one candidate height
+   per leg where the world vertical through the 3LP pelvis (eq. 27) meets
+   ``((x - 2 Delta)/(L + 2 Delta))^2 + (y/L)^2 + ((z - a)/(L + Delta))^2 = 1`` (eq. 26)
+   around the leg's flat-foot ankle (height ``a``), ``L`` the hip-ankle distance at
+   ``MID_STANCE_KNEE`` flexion and ``Delta = (h/2) max(delta(n), 0)`` (eq. 25, ``h =
+   ARC_FOOT`` foot lengths; the toe side of ``delta`` only: on the heel side the flat-foot
+   ankle already lowers the arc).  Adaptive (default): ``z = top - smooth_max(top - z_p,
+   top - z_q)`` (eqs. 30-31, ``top = a + L``); fixed: ``(1 - gamma) z_p + gamma z_q`` on
+   spheres around the CoPs (eq. 24).  Then geometric limits: a flat stance foot bends its
+   knee by at most ``STANCE_KNEE``; a flat leading foot (landed, or landing over the
+   last ``LANDING`` of swing) reaches with ``HEEL_STRIKE_KNEE``; a trailing toe stays in
+   reach.
 2. Ground clearance (section 4.2): the swing toe rises by
    ``sin(pi max(0, (t - t_ds)/t_ss)) clearance l`` along the slope normal.
-3. Knee targets (eqs. 32-33): ``u_p = p + alpha pdot + p_CoP`` for the stance leg,
-   ``u_q = q + beta pdot + q_CoP`` for the swing leg; the thigh points from the hip to
-   the target on the ground, then ``character.leg.solve`` places shank and foot.
+3. Knee targets (eqs. 32-33): ``u_p = p + alpha pdot + p_CoP`` (stance) and
+   ``u_q = q + beta pdot + q_CoP`` (swing); the thigh pointing at the target fixes the
+   hip angle and the knee-toe IK gives a foot pitch (``character.leg.target_pitch``).
+   The leg is then placed by foot pitch (``character.leg.place``: heel never below toe,
+   a foot that would enter the ground is kept flat, knee never hyperextended):
+
+   - stance foot: flat while it reaches; after ``HEEL_OFF`` of single support the heel
+     comes off with the knee flexing toward ``PUSH_OFF_KNEE`` at the opposite heel strike;
+   - trailing foot (double support): from that push-off posture to the knee-target
+     posture of eq. (33);
+   - swing foot: the knee-target posture, turning flat over the last ``LANDING`` of
+     single support so that it lands flat (no foot flapping, as in the paper).
 
 Frames.  World: z up, x forward (horizontal), y left.  The slope frame (x up the slope,
 z normal) is ``threelp.walker.slope_to_world(slope)`` away.  Every segment has a local
@@ -23,14 +41,16 @@ midpoint, ``torso`` at the hip midpoint (neck at ``+z trunk_length``), ``head`` 
 neck, ``thigh_*`` at the hip (knee at ``-z thigh_length``), ``shank_*`` at the knee
 (ankle at ``-z shank_length``), ``foot_*`` at the ankle (sole at ``-z ankle_height``,
 heel at ``-x heel_length``, toe at ``+x (foot_length - heel_length)``).  World point =
-``rotate(quaternion) @ local + position``, quaternions ``wxyz`` like viser.
+``rotate(quaternion) @ local + position``, quaternions ``wxyz`` like viser.  The legs
+lie in planes through their heel-toe lines (a small roll toward the hip); the pelvis is
+upright, torso and head lean by the model's torso angle.
 
-The 3LP foot point is the middle of the foot (where the walker's CoP limits are
-centred): heel at ``X - foot_length/2``.
+The 3LP foot point sits ``FOOT_ANCHOR`` of the foot length ahead of the heel (toward the
+ball of the foot): with flat-foot landings this keeps the pelvis excursion human-like.
 
-Clinical joint angles [deg]: ``hip_flexion`` thigh forward of the (upright) pelvis,
-``knee_flexion`` shank behind the thigh, ``ankle_dorsiflexion`` toes up relative to the
-shank-perpendicular (negative: plantarflexion).
+Clinical joint angles [deg]: ``hip_flexion`` thigh forward of the world vertical (the
+upright pelvis), ``knee_flexion`` shank behind the thigh, ``ankle_dorsiflexion`` toes
+up relative to the shank-perpendicular (negative: plantarflexion).
 """
 
 from __future__ import annotations
@@ -67,6 +87,7 @@ ARC_FOOT = 2.0  # h of eq. (25) [foot lengths]
 ARC_SMOOTHING = 1.0  # share of eq. (21)'s alpha pdot applied to the pelvis arcs
 PUSH_OFF_KNEE = math.radians(30.0)  # stance knee flexion [rad] at the opposite heel strike
 HEEL_OFF = 0.5  # share of single support after which the stance knee starts to flex
+RELEASE = 0.2  # how fast released pelvis limits fade [h1 per (t / t_ss)^2]
 LANDING = 0.25  # share of single support over which the swing foot turns flat to land
 ANKLE_LIMITS = (math.radians(-30.0), math.radians(15.0))  # plantar/dorsiflexion limits of
 # the knee-target posture [rad] (a knee-toe angle within the paper's 30..170 degrees)
@@ -79,8 +100,9 @@ class Pose:
 
     ``segments``: name -> (position (3,), quaternion wxyz (4,)) of the segment frame;
     ``joints``: name -> position (3,); ``joint_angles``: clinical angles [deg];
-    ``contacts``: "left"/"right" -> foot on the ground; ``flat``: foot kept flat by the
-    IK; ``pelvis_height``: slope-normal pelvis height [m]; ``toe_lift`` [m] of the swing
+    ``contacts``: "left"/"right" -> foot on the ground; ``flat``: foot flat (pitch 0);
+    ``cops``: the CoP of each foot on its sole (eq. 20; virtual for a swing foot);
+    ``pelvis_height``: slope-normal pelvis height [m]; ``toe_lift`` [m] of the swing
     toe; ``time`` [s] of the snapshot.
     """
 
@@ -89,6 +111,7 @@ class Pose:
     joint_angles: dict[str, float]
     contacts: dict[str, bool]
     flat: dict[str, bool] = field(default_factory=dict)
+    cops: dict[str, np.ndarray] = field(default_factory=dict)
     pelvis_height: float = float("nan")
     toe_lift: float = 0.0
     time: float = 0.0
@@ -183,6 +206,8 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     toe_off = G.foot * (1.0 - FOOT_ANCHOR)  # toe ahead of the 3LP foot point
     ankle_off = G.heel - G.foot * FOOT_ANCHOR  # ankle relative to the 3LP foot point
     ah, lm = G.ankle, G.mid_reach
+    mid = G.foot * (0.5 - FOOT_ANCHOR)  # foot middle relative to the 3LP foot point
+    cop_p, cop_q = mid + half_travel * n_p, mid + half_travel * n_q  # CoPs on the soles
     top = ah + lm  # highest candidate: the hip right above a flat ankle
     if method == "adaptive":  # eqs. (25)-(30) around the flat ankle
         h2 = 0.5 * ARC_FOOT * G.foot  # h/2 of eq. (25)
@@ -193,9 +218,9 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
                           lm, lm + Dq)
         z = top - smooth_max(top - z_p, top - z_q)
     else:  # eqs. (22)-(24): circles around the CoPs
-        z_p = line_height(-(pbx + ankle_off + half_travel * n_p), -pby, Z, tan_phi, 0.0, ah,
+        z_p = line_height(-(pbx + cop_p), -pby, Z, tan_phi, 0.0, ah,
                           lm, lm, lm)
-        z_q = line_height(-(qbx + ankle_off + half_travel * n_q), -qby, Z, tan_phi, 0.0, ah,
+        z_q = line_height(-(qbx + cop_q), -qby, Z, tan_phi, 0.0, ah,
                           lm, lm, lm)
         gm = gamma(t, t_ds, t_ss)
         z = (1.0 - gm) * z_p + gm * z_q
@@ -206,14 +231,31 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     z = max(z, line_height(-(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_bend,
                            G.flat_bend, G.flat_bend))
     w_land = _smoothstep((t - T + LANDING * t_ss) / (LANDING * t_ss)) if t_ss > 0 else 1.0
-    for fx, fy, slack in ((px, py, 0.0), (qx, qy, 0.0 if contact_swing else (1.0 - w_land) * l)):
+    w_ds = _smoothstep(t / max(t_ds, 0.1 * T))  # push-off -> knee-target posture
+    airborne = (_smoothstep((t - t_ds) / (0.1 * t_ss)) if t_ss > 0 else 0.0) * (1.0 - w_land)
+    w_late = (_smoothstep((t - t_ds - HEEL_OFF * t_ss) / ((1.0 - HEEL_OFF) * t_ss))
+              if t_ss > 0 else 1.0)
+    # limits that switch off do so gradually: z may rise above them by at most
+    # RELEASE l x^2, x the time since the release over t_ss (no pelvis pops)
+    inv_ss = 1.0 / t_ss if t_ss > 0 else 0.0
+    lifted = RELEASE * (max(t - t_ds, 0.0) * inv_ss) ** 2  # swing toe left the ground
+    free = min(lifted, 1.0 - w_land)  # ... and is not about to land
+    t_h = t_ds + HEEL_OFF * t_ss  # heel off
+    heel_off = 0.3 * (max(t - t_h, 0.0) / max(T - t_h, 1e-9)) ** 2
+    t_s = t_ds + 0.25 * t_ss  # a foot that landed behind the hip is flat by then
+    settle = 0.3 * (max(t_s - t, 0.0) / t_s) ** 2
+    # the stance foot stays flat from landing (or settling, if it landed behind the hip)
+    # until heel off
+    z = min(z, l * (heel_off + settle) + line_height(
+        -(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_reach, G.flat_reach,
+        G.flat_reach))
+    for fx, fy, slack in ((px, py, 0.0), (qx, qy, free * l)):
         # a flat leading foot (landing or landed) reaches with HEEL_STRIKE_KNEE
         ax_rel = -(fx + ankle_off)  # 3LP hip relative to the flat ankle
         z = min(z, slack + line_height(min(ax_rel, 0.0), -fy, Z, tan_phi, 0.0, G.ankle,
                                        G.flat_reach, G.flat_reach, G.flat_reach))
-        if slack == 0.0:  # a trailing toe stays within reach
-            r = REACH_MARGIN * G.reach
-            z = min(z, line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
+        r = REACH_MARGIN * G.reach  # a trailing toe stays within reach
+        z = min(z, slack + line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
     z = max(z, 0.2 * l)
     shift = tan_phi * (z - Z)
     Px, Py = x1x + shift, x1y
@@ -224,9 +266,9 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
         lift = math.sin(math.pi * min((t - t_ds) / t_ss, 1.0)) * clearance * l
 
     # knee targets, eqs. (32)-(33), relative to the converted hip
-    up_x = px + a_t * pdx + ankle_off + half_travel * n_p - shift
+    up_x = px + a_t * pdx + cop_p - shift
     up_y = py + a_t * pdy
-    uq_x = qx + b_t * pdx + ankle_off + half_travel * n_q - shift
+    uq_x = qx + b_t * pdx + cop_q - shift
     uq_y = qy + b_t * pdy
 
     cphi, sphi = math.cos(phi), math.sin(phi)
@@ -242,9 +284,6 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     angles: dict[str, float] = {}
     flat: dict[str, bool] = {}
     g = G.leg
-    w_ds = _smoothstep(t / t_ds) if t_ds > 0.0 else 1.0
-    w_late = (_smoothstep((t - t_ds - HEEL_OFF * t_ss) / ((1.0 - HEEL_OFF) * t_ss))
-              if t_ss > 0 else 1.0)
     for side, foot_x, foot_y, hip_y, ux, uy, zt, role in (
             (stance, float(q[4]), float(q[5]), Py - d * w / 2, up_x, up_y, 0.0, 0),
             (swing, float(q[0]), float(q[1]), Py + d * w / 2, uq_x, uq_y, lift, 1)):
@@ -265,7 +304,8 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
                 pitch = (w_ds * pitch + (1.0 - w_ds)
                          * _leg.knee_pitch(g, Px, vh, tu, PUSH_OFF_KNEE))
             pitch *= 1.0 - w_land
-        ku, kv, au, av, th_t, th_s, th_f = _leg.place(g, Px, vh, tu, pitch)
+        ku, kv, au, av, th_t, th_s, th_f = _leg.place(g, Px, vh, tu, pitch,
+                                                      0.0 if role == 0 else airborne)
         c, sn = math.cos(th_f), math.sin(th_f)
         tou, tov = au + g.toe * c - g.ankle_height * sn, av - g.toe * sn - g.ankle_height * c
         heu, hev = au - g.heel * c - g.ankle_height * sn, av + g.heel * sn - g.ankle_height * c
@@ -288,6 +328,8 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
         angles["ankle_dorsiflexion_" + side] = math.degrees(th_s - th_f)
         flat[side] = th_f == 0.0
 
+    cops = {stance: world(float(q[4]) + cop_p, float(q[5]), 0.0),
+            swing: world(float(q[0]) + cop_q, float(q[1]), lift)}
     pelvis = world(Px, Py, z)
     ta = s.torso_angle
     st, ct = math.sin(ta), math.cos(ta)
@@ -301,5 +343,5 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     segments["torso"] = (pelvis, q_torso)
     segments["head"] = (neck, q_torso)
     return Pose(segments=segments, joints=joints, joint_angles=angles,
-                contacts={stance: True, swing: contact_swing}, flat=flat,
+                contacts={stance: True, swing: contact_swing}, flat=flat, cops=cops,
                 pelvis_height=z, toe_lift=lift, time=float(s.time))

@@ -53,6 +53,12 @@ class LegGeometry:
         return math.hypot(self.toe, self.ankle_height)
 
     @property
+    def soft_start(self) -> float:
+        """Hip-ankle distance [m] (knee flexed 15 degrees) where ``soft`` reach begins."""
+        a, b = self.thigh, self.shank
+        return math.sqrt(a * a + b * b + 2 * a * b * math.cos(math.radians(15.0)))
+
+    @property
     def psi0(self) -> float:
         """Angle [rad] of the ankle -> toe vector of a flat foot (below the horizontal)."""
         return math.atan2(-self.ankle_height, self.toe)
@@ -130,17 +136,27 @@ def target_pitch(g: LegGeometry, hu: float, hv: float, tu: float, du: float, dv:
     return _pitch(g, au, av, tu)
 
 
-def place(g: LegGeometry, hu: float, hv: float, tu: float, pitch: float
-          ) -> tuple[float, float, float, float, float, float, float]:
+def place(g: LegGeometry, hu: float, hv: float, tu: float, pitch: float,
+          soft: float = 0.0) -> tuple[float, float, float, float, float, float, float]:
     """The leg with its toe at ``(tu, 0)`` and foot pitch ``max(pitch, 0)`` [rad], or the
     straight leg that raises the heel just enough to reach.
 
-    Returns knee ``(ku, kv)``, ankle ``(au, av)`` and the thigh, shank, foot angles [rad].
+    ``soft`` (0..1, for a foot in the air) pulls an ankle that is nearly out of reach
+    toward the hip (``soft_reach``) so the knee never snaps straight; the toe then follows
+    the foot instead of its target.  Returns knee ``(ku, kv)``, ankle ``(au, av)`` and
+    the thigh, shank, foot angles [rad].
     """
     Lt, Ls = g.thigh, g.shank
     th = max(pitch, 0.0)
     c, s = math.cos(th), math.sin(th)
     au, av = tu - (g.toe * c - g.ankle_height * s), g.toe * s + g.ankle_height * c
+    if soft > 0.0:
+        d = math.hypot(au - hu, av - hv)
+        d0 = g.soft_start
+        if d > d0:
+            span = Lt + Ls - d0
+            d_new = d - soft * (d - d0 - span * (1.0 - math.exp(-(d - d0) / span)))
+            au, av = hu + (au - hu) * d_new / d, hv + (av - hv) * d_new / d
     if math.hypot(hu - au, hv - av) <= Lt + Ls:
         ku, kv = circle_meet(hu, hv, Lt, au, av, Ls, 1.0)
         th_f = th
