@@ -27,7 +27,19 @@ A tab of the walk3lp app (``VlipPanel(server, tab)``) with
 Threading: GUI callbacks only set flags. A worker thread computes orbits, eigenvalues,
 simulations and plot images; a second thread computes stability maps. ``update(dt)``, called
 by the app's display loop, advances the walker along precomputed step paths (spline
-evaluation only) and pushes finished results to the GUI, so it stays cheap.
+evaluation only) and pushes finished results to the GUI (at most one image per frame), so it
+stays cheap (about 0.5 ms, ``python -m tests.benchmarks vlip``).
+
+The walker walks in chunks of simulated steps (``threelp.vlip.simulate``). A parameter change
+or a push starts a new chunk at the first support change at least ``SWITCH_MARGIN`` ahead,
+so the CoM path stays continuous (a new parameter set places the new stance foot under the
+CoM where the new orbit starts; the velocity then jumps to the new orbit's); the next chunk
+is computed a few steps before the current one ends. A fall (the CoM stops moving forward,
+or the switch comes before the swing foot is placed) is shown, and after ``restart_delay``
+the walker restarts on the periodic orbit.
+
+App hooks: ``anchor`` (3,) [m], ``rate`` (real-time factor; 0 pauses), ``track_3lp(walker)``,
+``perturb(dv)``, ``start_stability_map()`` / ``cancel_stability_map()``, ``stability``.
 """
 
 from __future__ import annotations
