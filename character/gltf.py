@@ -112,7 +112,8 @@ def clip_to_glb(clip: Clip, *, in_place: bool = False) -> bytes:
         span = clip.duration if clip.loop else max(float(times[-1]), 1e-12)
         drift = (clip.displacement if clip.loop
                  else pos["pelvis"][-1] - pos["pelvis"][0]) * np.array([1.0, 1.0, 0.0])
-        pos["pelvis"] = pos["pelvis"] - np.outer(times / span, drift)
+        back = np.outer(times / span, drift)
+        pos = {k: v - back for k, v in pos.items()}
     local = local_transforms(pos, rot)
 
     blob = _Blob()

@@ -24,7 +24,7 @@ def human_walker(params: GaitParameters = HUMAN) -> Walker:
 def stride_poses(walker: Walker, seconds: float, fps: float = 240.0, **kw):
     """``(snapshot, pose)`` pairs over ``seconds`` (advances the walker)."""
     out = []
-    for _ in range(int(round(seconds * fps)) + 1):
+    for _ in range(round(seconds * fps) + 1):
         s = walker.snapshot()
         out.append((s, pose(s, **kw)))
         if walker.advance(1.0 / fps) is not None:

@@ -34,7 +34,7 @@ def test_circle_meet_apart_stays_on_circle_one():
 
 
 def test_neutral_angle_is_a_vertical_shank_over_a_flat_foot():
-    ku, kv, au, av, th_t, th_s, th_f = leg.place(G, -G.toe, B.h1, 0.0, 0.0)
+    _ku, _kv, au, av, th_t, th_s, th_f = leg.place(G, -G.toe, B.h1, 0.0, 0.0)
     assert th_t == pytest.approx(0.0, abs=1e-6) and th_s == pytest.approx(0.0, abs=1e-6)
     assert th_f == 0.0
     assert (au, av) == pytest.approx((-G.toe, G.ankle_height))
@@ -67,5 +67,5 @@ def test_knee_toe_range_inside_the_papers_limits():
 
 def test_knee_pitch_gives_the_knee():
     th = leg.knee_pitch(G, 0.3, 0.82, 0.0, math.radians(20))
-    ku, kv, au, av, th_t, th_s, th_f = leg.place(G, 0.3, 0.82, 0.0, th)
+    _ku, _kv, _au, _av, th_t, th_s, _th_f = leg.place(G, 0.3, 0.82, 0.0, th)
     assert math.degrees(th_s - th_t) == pytest.approx(20.0, abs=1e-6)

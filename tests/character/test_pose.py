@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -56,7 +57,7 @@ def test_stance_foot_stays_put_and_on_the_ground(walk):
         toes = np.array([p.joints["toe_" + side] for _, p in items])
         assert np.ptp(toes, axis=0).max() < 1e-9
         R = slope_to_world(s0.slope)
-        for s, p in items:
+        for _s, p in items:
             for foot, on in p.contacts.items():
                 if on:
                     assert abs((R.T @ p.joints["toe_" + foot])[2]) < 1e-9
@@ -81,7 +82,7 @@ def test_motion_is_continuous(walk):
     3.5 cm per 1/240 s leaves room for the swing toe (about 5 m/s) and for a knee that
     straightens near full extension (the two-link IK is singular there)."""
     name, _, frames = walk
-    for (s0, a), (s1, b) in zip(frames, frames[1:]):
+    for (_s0, a), (s1, b) in itertools.pairwise(frames):
         for k in JOINTS:
             assert np.linalg.norm(b.joints[k] - a.joints[k]) < 0.035, (name, k, s1.time)
         for k in ANGLES:
@@ -111,7 +112,7 @@ def test_history_free():
         w.advance(1 / 60)
     first = [pose(s) for s in snaps]
     again = [pose(s) for s in reversed(snaps)][::-1]
-    for a, b in zip(first, again):
+    for a, b in zip(first, again, strict=False):
         for k in JOINTS:
             assert np.array_equal(a.joints[k], b.joints[k])
 

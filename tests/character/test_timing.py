@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from character.timing import alpha, beta, delta, gamma
@@ -48,7 +50,7 @@ def test_delta_through_its_points():
     h = 1e-6
     assert (delta(-1 + h) - delta(-1.0)) / h == pytest.approx(0.0, abs=1e-5)
     xs = [i / 50 - 1 for i in range(101)]
-    assert all(delta(a) <= delta(b) for a, b in zip(xs, xs[1:]))  # monotone
+    assert all(delta(a) <= delta(b) for a, b in itertools.pairwise(xs))  # monotone
     assert delta(3.0) == delta(1.0)  # clipped
 
 
