@@ -16,6 +16,8 @@ validates the clip size (``ParameterError`` naming the parameter and range).
 
 from __future__ import annotations
 
+import contextlib
+import io
 from collections.abc import Callable
 
 from app.feasible import check, solve
@@ -72,7 +74,8 @@ def export_html(settings: Settings, seconds: float, fps: float,
 
     seconds, fps = check_export(seconds, fps)
     check(settings)
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):  # viser prints its URL banner
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         server.scene.set_up_direction("+z")
         loop = WalkLoop(settings)
@@ -93,4 +96,5 @@ def export_html(settings: Settings, seconds: float, fps: float,
             progress(1.0)
         return html
     finally:
-        server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()

@@ -38,6 +38,7 @@ PUSH_DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0,
 RATE_RANGE = (0.2, 2.0)
 MAX_SIM_DT = 0.1  # [s] of walker time per frame at most (a stalled frame does not explode)
 QUICK_FALL = 1.5  # [s] of walking after a reset: a fall sooner counts as "quick"
+FALLEN_SHOWN = 1.0  # [s] of walking after a fall reset that still reads "fallen"
 STABLE_TIME = 3.0  # [s] without a fall: the settings count as walkable
 
 
@@ -80,6 +81,7 @@ class WalkLoop:
         self._stable = self.settings
         self._since_reset = 0.0
         self._quick_falls = 0
+        self._since_fall = math.inf
         self._last_stride = -1
         self.walker = self._build(self.settings)
         if res and res.message:
@@ -228,6 +230,7 @@ class WalkLoop:
     def _handle_fall(self) -> None:
         fall = self.walker.fall
         self.falls += 1
+        self._since_fall = 0.0
         quick = self._since_reset < QUICK_FALL
         self._quick_falls = self._quick_falls + 1 if quick else 0
         if self._quick_falls >= 2 and self._stable != self.settings:
@@ -264,6 +267,7 @@ class WalkLoop:
             if dt > 0:
                 w.advance(dt)
                 self._since_reset += dt
+                self._since_fall += dt
                 if w.fallen:
                     fell = True
                     self._handle_fall()
@@ -274,7 +278,7 @@ class WalkLoop:
         snap = w.snapshot()
         if self.paused:
             state = "paused"
-        elif fell:
+        elif fell or self._since_fall < FALLEN_SHOWN:
             state = "fallen"
         elif w.transition_warning or bool(np.any(snap.push)) or self._recovering(w):
             state = "recovering"

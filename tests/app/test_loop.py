@@ -129,10 +129,14 @@ def test_fall_gives_a_notification_and_a_reset():
     run(loop, 0.5)
     loop.request_push("forward", 60.0, 0.8, 0.0)
     fell = False
+    states = []
     for _ in range(240):
         frame = loop.step(1 / 60)
+        if fell:
+            states.append(frame.readouts.state)
         fell = fell or frame.fallen
         assert np.all(np.isfinite(frame.snapshot.q))
+    assert states[:30] == ["fallen"] * 30  # shown for a second after the reset
     assert fell and loop.falls >= 1
     assert not loop.walker.fallen
     assert any(kind == "error" and "fell" in title for title, _, kind in loop.notifications)

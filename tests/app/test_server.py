@@ -135,7 +135,6 @@ def test_stops_cleanly():
 
 def test_skeleton_is_built_from_character_meshes(app):
     import character
-
     from app import skeleton
 
     if not (skeleton.HAVE_CHARACTER and hasattr(character, "segment_meshes")):
@@ -161,7 +160,6 @@ def test_height_change_rebuilds_the_body(app):
 
 def test_glb_export(app, tmp_path):
     import character
-
     from tests.app.gltf_check import validate_glb
 
     if not callable(getattr(character, "record", None)):
