@@ -1,0 +1,46 @@
+"""character: pose() per frame vs Walker.advance(1/60), record + glTF export, meshes."""
+
+from __future__ import annotations
+
+import time
+
+from character import pose, record, segment_meshes
+from tests.benchmarks.harness import Harness, median_time
+from threelp.walker import GaitParameters, Walker
+
+
+def benchmarks(h: Harness) -> None:
+    params = GaitParameters()
+    w = Walker.from_parameters(params)
+    t_adv = median_time(lambda: w.advance(1 / 60), repeat=1000)
+    snaps = []
+    for _ in range(600):
+        snaps.append(w.snapshot())
+        w.advance(1 / 60)
+    it = iter(snaps * 100)
+    t_pose = median_time(lambda: pose(next(it)), repeat=2000)
+    it = iter(snaps * 100)
+    t_fixed = median_time(lambda: pose(next(it), method="fixed"), repeat=2000)
+    t_snap = median_time(w.snapshot, repeat=1000)
+    h.record("Walker.advance(1/60) (baseline)", t_adv)
+    h.record("character.pose(snapshot), adaptive", t_pose, target=100e-6,
+             baseline_name="advance(1/60)", baseline_seconds=t_adv)
+    h.record("character.pose(snapshot), fixed", t_fixed, target=100e-6,
+             baseline_name="advance(1/60)", baseline_seconds=t_adv)
+    h.record("Walker.snapshot()", t_snap, baseline_name="advance(1/60)",
+             baseline_seconds=t_adv)
+
+    def export() -> None:
+        clip = record(Walker.from_parameters(params), 10.0, 60)
+        clip.to_glb()
+
+    samples = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        export()
+        samples.append(time.perf_counter() - t0)
+    t_export = sorted(samples)[1]
+    h.record("record 10 s at 60 fps + to_glb", t_export, target=1.0,
+             baseline_name="600 x advance(1/60)", baseline_seconds=600 * t_adv)
+    h.record("segment_meshes(body)", median_time(lambda: segment_meshes(params.body),
+                                                 repeat=20, warmup=1))
