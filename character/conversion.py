@@ -89,7 +89,7 @@ PUSH_OFF_KNEE = math.radians(30.0)  # stance knee flexion [rad] at the opposite 
 HEEL_OFF = 0.5  # share of single support after which the stance knee starts to flex
 RELEASE = 0.2  # how fast released pelvis limits fade [h1 per (t / t_ss)^2]
 LANDING = 0.25  # share of single support over which the swing foot turns flat to land
-ANKLE_LIMITS = (math.radians(-30.0), math.radians(15.0))  # plantar/dorsiflexion limits of
+ANKLE_LIMITS = (math.radians(-35.0), math.radians(15.0))  # plantar/dorsiflexion limits of
 # the knee-target posture [rad] (a knee-toe angle within the paper's 30..170 degrees)
 REACH_MARGIN = 0.999  # a trailing toe is reached with at most this share of the reach
 

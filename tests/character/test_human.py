@@ -54,9 +54,7 @@ def test_knee_curve(gait):
 def test_hip_range(gait):
     _, _, _, _, _, _, ang = gait
     h = ang["hip_flexion_right"]
-    # the issue asks 35-50 degrees; 3LP's pelvis sits far behind the leading foot at heel
-    # strike (0.63 of the step), which the flat-foot landing pays for in hip range
-    assert 35.0 <= h.max() - h.min() <= 52.0
+    assert 35.0 <= h.max() - h.min() <= 50.0
     assert -25.0 <= h.min() and h.max() <= 35.0
 
 
@@ -65,7 +63,7 @@ def test_ankle_plantarflexion_at_toe_off(gait):
     a = ang["ankle_dorsiflexion_right"]
     i = np.argmin(np.abs(t - (g.t_stride + g.t_ds)))  # right toe off (trailing in stride 1)
     assert a[i] < -10.0
-    assert a.min() >= -31.0 and a.max() <= 25.0
+    assert a.min() >= -36.0 and a.max() <= 25.0
 
 
 def test_default_walk_is_in_clinical_ranges():
