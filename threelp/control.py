@@ -92,6 +92,9 @@ SAGITTAL_WEIGHT = 0.1
 LATERAL = [1, 3, 5, 7]
 LATERAL_WEIGHT = 1.0
 STEP_MARGIN = 0.99  # the controller keeps its landing steps inside 95 % of the limits
+_L = O_E @ M_E @ T  # stride-end state -> next stride-start error rows (8 x 12)
+_ROWS6 = [0, 1, 2, 3, 6, 7]
+_HIP_FIXED = [0, 1, 4, 5]
 HOLD_FRACTION = 0.9  # hip corrections freeze in the last 10 % of single support
 HIP_COLUMNS = (0, 1, 4, 5)  # U_h sag, U_h lat, V_h sag, V_h lat inside R
 ANKLE_COLUMNS = (2, 3, 6, 7)  # U_a sag, U_a lat, V_a sag, V_a lat
@@ -99,6 +102,7 @@ _FREE = (0, 1, 2, 3, 6, 7)  # inputs left after the landing constraint fixes V_h
 _NM = np.zeros((6, 4))  # E from the unknown pelvis error [dx1 (2), dx1dot (2)]
 _NM[0, 0] = _NM[1, 1] = _NM[2, 0] = _NM[3, 1] = _NM[4, 2] = _NM[5, 3] = 1.0
 _COM_ROWS = [2, 3, 6, 7]
+_ME_COM = M_E[_COM_ROWS]
 
 
 @dataclass(frozen=True)
@@ -183,7 +187,9 @@ class TimeProjection:
         """``e(t) = M_e (Q - Qbar(t))`` (8) of a right-stance-frame state ``Q`` at stride time t."""
         if G is None:
             G = self.flow.map(t)
-        ybar = np.concatenate([self.gait.Q0, self.gait.R, [1.0]])
+        ybar = self.__dict__.get("_ybar")
+        if ybar is None:
+            ybar = self.__dict__["_ybar"] = np.concatenate([self.gait.Q0, self.gait.R, [1.0]])
         return M_E @ (Q - G @ ybar)
 
     def project(self, e: np.ndarray, t: float, foot: np.ndarray | None = None,
@@ -195,9 +201,7 @@ class TimeProjection:
         """
         if G is None:
             G = self.flow.map(t)
-        Ae = M_E @ G[:, :12] @ M_HAT
-        Be = M_E @ G[:, 12:20]
-        Phi = (Ae - Be @ self.K)[_COM_ROWS]
+        Phi = _ME_COM @ (G[:, :12] @ M_HAT - G[:, 12:20] @ self.K)  # (4, 6)
         Ek = np.zeros(6)
         if foot is not None:
             Ek[0:2] = -np.asarray(foot)
@@ -213,7 +217,8 @@ class TimeProjection:
         the last 10 % of single support, where the hip has no authority left).
         """
         g = self.gait
-        G = self.flow.map(t)
+        flow = self.flow
+        G = flow.map(t)
         E = self.project(self.error(Q, t, G), t, foot, G)
         dU_tp = -self.K @ E
         if t <= 0.0 and self.within_bounds(dU_tp):
@@ -221,54 +226,79 @@ class TimeProjection:
         late = t > g.t_ds + HOLD_FRACTION * g.t_ss
         if late and current is None:
             return self.clip(dU_tp)
-        # Inputs from t on that reach the virtual next error A_cl E (step 2 above).
-        Phi = self.flow.map(g.t_stride, t)
-        a = O_E @ M_E @ T @ (Phi @ np.concatenate([Q, g.R, [1.0]]) - g.state(g.t_stride))
-        b = O_E @ M_E @ T @ Phi[:, 12:20]
-        rows = list(E_ROWS)
-        hip_free = not late
+        free, S, rw, lo, hi = self._layout(not late)
         out = np.zeros(8) if current is None else np.asarray(current, dtype=float).copy()
-        free = ([0, 1] if hip_free else []) + ([2, 3, 6, 7] if self.ankle else [])
         if not free:
             return out
-        if hip_free:  # V_h keeps the landing velocity at zero: eliminate it
-            bV = b[:, [4, 5]]
-            Gi = np.linalg.inv(bV[4:6])
-            aa = a - bV @ Gi @ a[4:6]
-            bb = b[:, free] - bV @ Gi @ b[4:6][:, free]
+        # Inputs from t on whose next stride-start error is closest (in the DARE value
+        # norm) to the virtual A_cl E, staying near dU_tp (step 2 above).
+        Phi = flow.map(g.t_stride, t)
+        base = Phi @ np.concatenate([Q, g.R, [1.0]])  # stride end with the nominal inputs
+        a = _L @ (base - self._end)
+        b = _L @ Phi[:, 12:20]
+        if not late:  # V_h keeps the landing velocity at zero: eliminate it
+            Gi = np.linalg.inv(b[4:6, 4:6])
+            bV = b[:, 4:6] @ Gi
+            aa = a - bV @ a[4:6]
+            bb = b[:, free] - bV @ b[4:6][:, free]
         else:
-            fixed = [0, 1, 4, 5]
-            aa = a + b[:, fixed] @ out[fixed]
+            aa = a + b[:, _HIP_FIXED] @ out[_HIP_FIXED]
             bb = b[:, free]
-        # Ankle variables as the CoP corrections at the start (U_a) and the end (U_a + V_a)
-        # of single support, so the foot bounds on both are boxes: S maps them back.
-        S = np.eye(len(free))
-        if self.ankle:
-            for c0, c1 in ((2, 6), (3, 7)):
-                i0, i1 = free.index(c0), free.index(c1)
-                S[i1, i0] = -1.0
-        rw = np.sqrt(self.input_weights[free])
-        M = np.vstack([self.value @ (bb @ S)[rows], rw[:, None] * S])
-        z_tp = np.linalg.solve(S, dU_tp[free])
-        r = np.concatenate([self.value @ (self.A_cl @ E - aa[rows]), rw * (S @ z_tp)])
-        lo, hi = self._bounds(free)
-        z = _box_lstsq(M, r, lo, hi)
+        Mv = self.value @ (bb[_ROWS6] @ S)
+        rv = self.value @ (self.A_cl @ E - aa[_ROWS6])
+        # normal equations of |[Mv; rw S] z - [rv; rw dU_tp]|^2
+        W = S.T * (rw * rw)
+        H = Mv.T @ Mv + W @ S
+        f = Mv.T @ rv + W @ dU_tp[free]
+        z = _box_qp(H, f, lo, hi)
         # dU = u0 + Uz z, and the landing step (swing - stance foot) is affine in z too.
         u0 = out.copy()
         u0[free] = 0.0
         Uz = np.zeros((8, len(free)))
         Uz[free] = S
-        if hip_free:
-            u0[[4, 5]] = -Gi @ a[4:6]
-            Uz[[4, 5]] = -Gi @ b[4:6][:, free] @ S
-        base = Phi @ np.concatenate([Q, g.R, [1.0]])
+        if not late:
+            u0[4:6] = -Gi @ a[4:6]
+            Uz[4:6] = -Gi @ b[4:6][:, free] @ S
         Bs = Phi[0:2, 12:20] - Phi[4:6, 12:20]
         s0 = base[0:2] - base[4:6] + Bs @ u0
         Sz = Bs @ Uz
-        smax = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * g.model.body.h1
-        if np.any(np.abs(s0 + Sz @ z) > smax):
-            z = _step_limited_lstsq(M, r, lo, hi, s0, Sz, smax, z)
+        if np.any(np.abs(s0 + Sz @ z) > self._smax):
+            M = np.vstack([Mv, rw[:, None] * S])
+            r = np.concatenate([rv, rw * dU_tp[free]])
+            z = _step_limited_lstsq(M, r, lo, hi, s0, Sz, self._smax, z)
         return u0 + Uz @ z
+
+    def _layout(self, hip_free: bool) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray,
+                                                np.ndarray]:
+        """Free inputs, the map S from the solve's variables to them, their input-weight
+        roots and box bounds (cached per design)."""
+        cache = self.__dict__.setdefault("_layouts", {})
+        if hip_free not in cache:
+            free = ([0, 1] if hip_free else []) + ([2, 3, 6, 7] if self.ankle else [])
+            # Ankle variables: the CoP corrections at the start (U_a) and the end
+            # (U_a + V_a) of single support, so the foot bounds on both are boxes.
+            S = np.eye(len(free))
+            if self.ankle:
+                for c0, c1 in ((2, 6), (3, 7)):
+                    S[free.index(c1), free.index(c0)] = -1.0
+            rw = np.sqrt(self.input_weights[free])
+            lo, hi = self._bounds(free)
+            cache[hip_free] = (free, S, rw, lo, hi)
+        return cache[hip_free]
+
+    @property
+    def _end(self) -> np.ndarray:
+        cache = self.__dict__
+        if "_end_state" not in cache:
+            cache["_end_state"] = self.gait.state(self.gait.t_stride)
+            h1 = self.gait.model.body.h1
+            cache["_smax_"] = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
+        return cache["_end_state"]
+
+    @property
+    def _smax(self) -> np.ndarray:
+        _ = self._end
+        return self.__dict__["_smax_"]
 
     def _cop_box(self) -> tuple[np.ndarray, np.ndarray]:
         """Bounds on the ankle corrections at the start and end of single support
@@ -333,6 +363,26 @@ def _step_limited_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.nda
         rhs = [scale * (v - s0[i]) / smax[i] for i, v in active.items()]
         z = _box_lstsq(np.vstack([M, *rows]), np.concatenate([r, rhs]), lo, hi)
     return z
+
+
+def _box_qp(H: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``argmin z' H z / 2 - f' z`` with ``lo <= z <= hi`` (``H`` positive definite) by the
+    same active-set passes as ``_box_lstsq``; exact when no bound is active."""
+    n = len(f)
+    x = np.linalg.solve(H, f)
+    fixed = np.zeros(n, dtype=bool)
+    for _ in range(n):
+        viol = ~fixed & ((x < lo - 1e-12) | (x > hi + 1e-12))
+        if not viol.any():
+            break
+        x[viol] = np.clip(x[viol], lo[viol], hi[viol])
+        fixed |= viol
+        if fixed.all():
+            break
+        rest = ~fixed
+        x[rest] = np.linalg.solve(H[np.ix_(rest, rest)],
+                                  f[rest] - H[np.ix_(rest, fixed)] @ x[fixed])
+    return x
 
 
 def _box_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
