@@ -1,16 +1,21 @@
 """threelp: the 3LP walking model in closed form (seeds 000 and 001) and seed 002's VLIP.
 
 Public names: ``Body``, ``Model``, ``transition``, ``stride_flow``, ``relaxed_stride_time``,
-``singular_values``, ``periodic_gait``, ``Gait``, ``scenario``, the error classes, and
-the ``vlip`` subpackage.  See README.md for a tour.
+``singular_values``, ``periodic_gait``, ``Gait``, ``scenario``, ``TimeProjection``,
+``Walker``, ``GaitParameters``, ``WalkerBatch``, the error classes, and the modules
+``vlip`` (seed 002), ``wrenches`` and ``energetics``.  See README.md for a tour.
 """
 
+from threelp import energetics, vlip, wrenches
 from threelp.body import Body
+from threelp.control import TimeProjection
 from threelp.errors import FallError, GaitError, ParameterError, ThreeLPError
 from threelp.flow import ModelError, StrideFlow, stride_flow, transition
 from threelp.gait import SCENARIOS, Gait, periodic_gait, scenario
 from threelp.model import Model
 from threelp.symmetry import D_matrix, relaxed_stride_time, singular_values
+from threelp.walker import GaitParameters, Snapshot, Walker, WalkerState
+from threelp.walker_batch import WalkerBatch
 
 __all__ = [
     "SCENARIOS",
@@ -19,15 +24,24 @@ __all__ = [
     "FallError",
     "Gait",
     "GaitError",
+    "GaitParameters",
     "Model",
     "ModelError",
     "ParameterError",
+    "Snapshot",
     "StrideFlow",
     "ThreeLPError",
+    "TimeProjection",
+    "Walker",
+    "WalkerBatch",
+    "WalkerState",
+    "energetics",
     "periodic_gait",
     "relaxed_stride_time",
     "scenario",
     "singular_values",
     "stride_flow",
     "transition",
+    "vlip",
+    "wrenches",
 ]
