@@ -288,7 +288,7 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
             (stance, float(q[4]), float(q[5]), Py - d * w / 2, up_x, up_y, 0.0, 0),
             (swing, float(q[0]), float(q[1]), Py + d * w / 2, uq_x, uq_y, lift, 1)):
         ey, ez = hip_y - foot_y, z - zt
-        vh = math.hypot(ey, ez)
+        vh = max(math.hypot(ey, ez), 1e-9)
         ey, ez = ey / vh, ez / vh
         tu = foot_x + toe_off
         if role == 0:  # stance foot: flat while it reaches, then heel off with the knee

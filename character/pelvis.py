@@ -1,22 +1,15 @@
-"""Pelvis height from the 3LP state (seed 001 section 4.1, eqs. 19-31).
+"""Pelvis-height primitives of seed 001 section 4.1 (eqs. 26-31).
 
-Everything here is in the slope frame (x up the slope, y left, z normal to the slope) and
-for one leg at a time, except the mixtures at the end:
+- ``smooth_max(a, b)``: eq. (31), the smooth maximum that combines the two legs'
+  height errors in eq. (30), ``z = l - smooth_max(l - z_p, l - z_q)``;
+- ``line_height(...)``: eqs. (27)-(28), where the world vertical through the 3LP pelvis,
+  ``x - X = tan(phi) (z - Z)``, ``y = Y`` (slope frame), meets an ellipsoid
+  ``((x - cx)/ax)^2 + (y/ay)^2 + ((z - cz)/az)^2 = 1`` such as eq. (26)'s
+  ``((x - 2 Delta)/(l + 2 Delta))^2 + (y/l)^2 + (z/(l + Delta))^2 = 1``.
 
-- eq. (19): ``p = P(x_stance - x_pelvis) + [0, d w/2]``, ``q = P(x_swing - x_pelvis) -
-  [0, d w/2]`` are the feet relative to their hips;
-- eq. (20): the normalized CoP ``n_p = clip((q_x - p_x)/l, -1, 1)`` (-1 heel, +1 toe),
-  ``n_q = -n_p``; the CoP moves over ``COP_TRAVEL`` of the foot length around its middle;
-- eq. (21): ``pbar = p + alpha(t) pdot``, ``qbar = q + alpha(t) pdot``;
-- eqs. (25)-(26): ``Delta = (h/2) delta(n)`` and the ellipse
-  ``((x - 2 Delta)/(l + 2 Delta))^2 + (y/l)^2 + (z/(l + Delta))^2 = 1`` around the heel
-  end of the CoP travel (``h = COP_TRAVEL`` foot lengths, ``l = h1`` the leg length);
-- eqs. (27)-(29): the pelvis moves along the world vertical through the 3LP pelvis,
-  ``x - X = tan(phi) (z - Z)``, ``Z = l cos(phi)``, and meets each leg's ellipse at its
-  candidate height ``z_p``, ``z_q`` (``line_height``);
-- eqs. (30)-(31): ``z = l - smooth_max(l - z_p, l - z_q)`` (adaptive), or
-  eq. (24) ``z = (1 - gamma) z_p + gamma z_q`` on circles of radius ``l`` around the CoPs
-  (fixed).
+How the arcs are placed and mixed (eqs. 19-25, 29-30) is in ``character.conversion``.
+``COP_TRAVEL``: the CoP moves over this share of the foot length around its middle (the
+authors' ``l5 = 0.6`` foot length).
 """
 
 from __future__ import annotations
