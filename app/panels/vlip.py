@@ -637,7 +637,9 @@ class VlipPanel:
             com = old.world(k, np.array([[o.S * end.X[0], o.D * end.Y[0], end.z[0]]]))[0]
             flip = -old.flip * float(o.lateral[k])  # the next stance frame's lateral sign
             base = com[:2] - np.array([p.S * orbit.X0, flip * p.D * orbit.Y0])
-            chunk = _make_chunk(sim, base, flip, old.t0 + float(o.start[k] + o.duration[k]))
+            previous = old.base + np.array([o.footholds[k, 0], old.flip * o.footholds[k, 1]])
+            chunk = _make_chunk(sim, base, flip, old.t0 + float(o.start[k] + o.duration[k]),
+                                previous=previous)
         self._results.put(("chunk", gen, chunk))
         self._results.put(("analysis", gen, self._analyse(p, orbit, chunk.v0)))
 
@@ -751,16 +753,27 @@ class VlipPanel:
 
 # -- chunks ------------------------------------------------------------------------------
 def _make_chunk(sim: Simulation, base: FloatArray, flip: float, t0: float,
-                v0: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Chunk:
-    """The chunk of ``sim`` (simulated with ``perturbation=v0``) and its swing feet."""
+                v0: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                previous: FloatArray | None = None) -> Chunk:
+    """The chunk of ``sim`` (simulated with ``perturbation=v0``) and its swing feet, each
+    leaving the foothold the step before stood on (``previous`` (2,) world ``(x, y)`` [m]
+    for the first step; None: the periodic ``(-1, 1)``)."""
+    base = np.asarray(base, float)
     swing = []
     for k in range(sim.steps):
         if k == 0:
             Xd, Yd = sim.orbit.Xdot0 + v0[0], sim.orbit.Ydot0 + v0[1]
+            d = None if previous is None else np.array(
+                [previous[0] - base[0], flip * (previous[1] - base[1])])
         else:
             Xd, Yd = float(sim.Xdot[k - 1]), -float(sim.Ydot[k - 1])
-        swing.append(SwingFoot.of_orbit(sim.orbit, Xdot_plus=Xd, Ydot_plus=Yd))
-    return Chunk(sim, np.asarray(base, float), flip, swing, t0, v0)
+            d = sim.footholds[k - 1] - sim.footholds[k]
+        start = (-1.0, 1.0) if d is None else (
+            float(d[0] / sim.S), float(sim.lateral[k] * d[1] / sim.D))
+        if not (all(math.isfinite(v) for v in start) and max(map(abs, start)) < 5.0):
+            start = (-1.0, 1.0)
+        swing.append(SwingFoot.of_orbit(sim.orbit, Xdot_plus=Xd, Ydot_plus=Yd, start=start))
+    return Chunk(sim, base, flip, swing, t0, v0)
 
 
 def _continue_chunk(ch: Chunk, k: int, dv: tuple[float, float], steps: int = CHUNK_STEPS
@@ -778,8 +791,9 @@ def _continue_chunk(ch: Chunk, k: int, dv: tuple[float, float], steps: int = CHU
           float(sim.zdot[k]) - o.zdot_switch)
     nxt = simulate(o, v0, steps=steps, S=sim.S, D=sim.D)
     base = ch.base + np.array([sim.footholds[k + 1, 0], ch.flip * sim.footholds[k + 1, 1]])
+    previous = ch.base + np.array([sim.footholds[k, 0], ch.flip * sim.footholds[k, 1]])
     return _make_chunk(nxt, base, -ch.flip * float(sim.lateral[k]),
-                       ch.t0 + float(sim.start[k] + sim.duration[k]), v0)
+                       ch.t0 + float(sim.start[k] + sim.duration[k]), v0, previous)
 
 
 

@@ -190,6 +190,18 @@ def test_perturbation_decays_on_a_stable_vlip_orbit(panel: VlipPanel):
     o = ch.sim.orbit
     assert ch.v0[0] == pytest.approx(old.sim.Xdot[k] + 0.1 - o.Xdot0, abs=1e-12)
     assert ch.v0[1] == pytest.approx(-old.sim.Ydot[k] + 0.05 - o.Ydot0, abs=1e-12)
+    # the feet: the new stance foot is where the old swing foot landed (eq. 32), and the new
+    # swing foot leaves the old stance foot (not the periodic (-1, 1): the steps differ)
+    def world_foot(c, j):
+        return c.base + np.array([c.sim.footholds[j, 0], c.flip * c.sim.footholds[j, 1]])
+
+    assert np.allclose(ch.base, world_foot(old, k + 1), atol=1e-12)
+    S, D = ch.sim.S, ch.sim.D
+    for j, prev in ((0, world_foot(old, k)), (1, world_foot(ch, 0))):
+        lift = ch.world(j, ch.swing[j].metric(o.X0, o.Y0, S, D))[0]
+        assert np.allclose(lift[:2], prev, atol=1e-9) and abs(lift[2]) < 1e-9
+    assert abs(np.linalg.norm(world_foot(ch, 1) - world_foot(ch, 0)) -
+               np.hypot(S, D)) > 1e-3  # (a perturbed step)
     # the plots show PLOT_STEPS steps from the same start: the walker's first steps
     sim = an.sim
     assert sim.steps == 30 and sim.fell is None

@@ -35,6 +35,28 @@ def test_swing_foot_leaves_and_lands_with_zero_velocity(C, T, a):
     assert abs(sw.P(o.X0)[0]) == pytest.approx(1.0)
 
 
+def test_swing_foot_leaves_the_actual_previous_foothold_after_a_perturbed_step():
+    """Off the orbit the previous foothold is at (-(X-' - X0), Y-' + Y0) of the new frame
+    (eqs. 26, 32): the foot leaves it at rest and still lands at (X- - X0, Y- + Y0)."""
+    o = periodic_orbit(1.1, 0.7, 0.02, z0)
+    sim = simulate(o, (0.1, 0.05), steps=2)
+    start = (-(sim.X[0] - o.X0), sim.Y[0] + o.Y0)
+    assert abs(start[0] + 1.0) > 1e-2  # (not the periodic foothold)
+    Xd, Yd = sim.Xdot[0], -sim.Ydot[0]
+    sw = SwingFoot.of_orbit(o, Xdot_plus=Xd, Ydot_plus=Yd, start=start)
+    path = sim.paths[1]
+    dt = 1e-6
+    q = path.at([0.0, dt])
+    p = np.array(sw.position(q.X, q.Y))
+    assert (p[0, 0], p[1, 0], p[2, 0]) == pytest.approx((*start, 0.0), abs=1e-9)
+    assert np.abs((p[:, 1] - p[:, 0]) / dt).max() < 1e-3  # leaves at rest
+    end = np.array(sw.position(sim.X[1], sim.Y[1]))
+    assert end == pytest.approx([sim.X[1] - o.X0, sim.Y[1] + o.Y0, 0.0], abs=1e-12)
+    # the world foothold sequence agrees: the previous stance foot in the new frame
+    prev = sim.footholds[0] - sim.footholds[1]
+    assert prev == pytest.approx([0.3 * start[0], sim.lateral[1] * 0.15 * start[1]], abs=1e-12)
+
+
 def test_polynomials_hand_over_smoothly():
     o = periodic_orbit(1.3, 0.6, 0.03, z0)
     sw = SwingFoot.of_orbit(o)

@@ -13,7 +13,10 @@ so that on the ellipse the foot is at ``(X - X0, Y + Y0)`` and the next step sta
 of the periodic step: ``nu_X = Xdot_f / Sdot_a``, ``nu_Y = Ydot_f / (Sdot_a (Y0 + Yf))``.
 ``nu_z < 0`` sets the foot height. Before ``X^l`` (``X_s``, ``Y_s``) and before mid-step
 (``z_s``) polynomials in ``X`` are added so that the foot leaves the previous foothold
-``(-1, 1, 0)`` with zero velocity.
+``(-1, 1, 0)`` with zero velocity. Off the periodic orbit the previous foothold is elsewhere
+(at ``(-(X-' - X0), Y-' + Y0)`` after a step that ended at ``(X-', Y-')``, eqs. 26, 32):
+``SwingFoot.of_orbit(..., start=...)`` takes it, and only the values of ``P_x``, ``P_y`` at
+``X0`` change; the landing point does not depend on it ((X0, Y0)-invariance).
 
 Interpretation (the OCR gives the orders but fewer conditions than coefficients): ``P_x``,
 ``P_y`` are quintics with the five conditions of the paper (value, velocity at ``X0``; value,
@@ -64,9 +67,12 @@ class SwingFoot:
 
     @classmethod
     def of_orbit(cls, orbit: PeriodicOrbit, *, height: float = 0.05,
-                 Xdot_plus: float | None = None, Ydot_plus: float | None = None) -> SwingFoot:
+                 Xdot_plus: float | None = None, Ydot_plus: float | None = None,
+                 start: tuple[float, float] = (-1.0, 1.0)) -> SwingFoot:
         """The swing foot of ``orbit``'s virtual constraints for a step that starts with the
-        velocity ``(Xdot_plus, Ydot_plus)`` [1/s] (default: the periodic one).
+        velocity ``(Xdot_plus, Ydot_plus)`` [1/s] (default: the periodic one) with the swing
+        foot at ``start = (X_s, Y_s)`` [-] in the new stance frame (the previous foothold;
+        ``(-1, 1)`` on the periodic orbit).
 
         ``height`` [m] is the peak of ``nu_z S_a`` along the periodic step.
         """
@@ -85,12 +91,15 @@ class SwingFoot:
         X0, Y0 = float(m.X0), float(m.Y0)
         X_l = float(m.X_mid) + X_L_OFFSET
         SX0, SY0 = (float(v) for v in m.gradient(X0, Y0))
-        # P_x: X_s(X0) = -1, zero foot velocity at X0 (dX_se/dX = 1, dX_se/dY = 0 there)
-        px = _quintic_tail(X0 - X_l, -1.0, -1.0)
-        # P_y: Y_s(X0) = 1, zero foot velocity at X0
+        Xs0, Ys0 = (check_range(n, v, -5.0, 5.0) for n, v in zip(("start X_s", "start Y_s"),
+                                                                   start, strict=True))
+        # P_x: X_s(X0) = start X_s, zero foot velocity at X0 (dX_se/dX = 1, dX_se/dY = 0 there,
+        # X_se(X0) = 0)
+        px = _quintic_tail(X0 - X_l, Xs0, -1.0)
+        # P_y: Y_s(X0) = start Y_s (Y_se(X0) = 2 Y0), zero foot velocity at X0
         dYdX = -nu_Y * SX0 * 2.0 * Y0
         dYdY = 1.0 - nu_Y * SY0 * 2.0 * Y0
-        py = _quintic_tail(X0 - X_l, 1.0 - 2.0 * Y0, -(dYdX + dYdY * Yd / Xd))
+        py = _quintic_tail(X0 - X_l, Ys0 - 2.0 * Y0, -(dYdX + dYdY * Yd / Xd))
         # P_z: z_s(X0) = 0 and zero vertical foot velocity at X0
         u = X0 - float(m.X_mid)
         dz = -nu_z * (SX0 * Xd + SY0 * Yd) / Xd
