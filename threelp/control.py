@@ -15,13 +15,15 @@ swing-hip ramps are eliminated by that constraint; DLQR (``threelp.dlqr``) runs 
 rest with state weights ``diag(1/h1^2 x4, 1/(h1 g) x2)`` and input weights
 ``1 / (M g)^2 * 10^input_cost`` on the swing-hip constants.
 
-Inputs.  DESIGN.md lists the swing-hip torques only.  With them alone a 50 N push over
-a whole stride cannot be recovered inside the 1.0 h1 step-length limit by *any*
-controller (a linear programme over six strides with the push known in advance needs a
-0.47 m longer step, ``tests/threelp/test_control.py``), so the stance-ankle constant and
-ramp (CoP modulation, seed 000 eq. (42)) are inputs too, weighted so that a CoP shift
-of a tenth of the foot costs like a hip torque of ``M g x 0.1 m``, and bounded by the
-foot (``Walker`` clips the CoP to the foot).  ``ankle=False`` gives the hip-only design.
+Inputs.  DESIGN.md lists the swing-hip torques only.  With them alone the walker falls
+in 8 of the 12 acceptance pushes (50 N over a whole stride, four directions, three
+timings; ``tests/threelp/test_walker.py``), so the stance-ankle constant and ramp (CoP
+modulation, seed 000 eq. (42)) are inputs too, weighted so that a CoP shift of a tenth
+of the foot costs like a hip torque of ``M g x 0.1 m``, and bounded by the foot (the CoP
+at both ends of single support within ``+-l/2`` sagittal, ``+-0.2 l`` lateral, as boxes
+in the solve).  Sagittal inputs cost a tenth of lateral ones (``SAGITTAL_WEIGHT``): the
+stride time is fixed, so a forward push must be met early.  ``ankle=False`` gives the
+hip-only design of the paper.
 
 Continuous time projection, eq. (18), at stride time ``t``:
 
@@ -30,8 +32,10 @@ Continuous time projection, eq. (18), at stride time ``t``:
    equivalent stride-start error ``E`` (the trailing foot's start error is known);
    the time-projected correction is ``dU_tp = -K E``;
 2. that correction assumed it had acted since the stride start; the inputs applied from
-   now on are chosen so the next stride-start error reaches the same ``A_cl E``, staying
-   as close to ``dU_tp`` as the DLQR input weights ask (a small least-squares problem).
+   now on are chosen so the next stride-start error is as close to the same ``A_cl E``
+   as possible in the DARE value norm ``|.|_P``, staying as close to ``dU_tp`` as the
+   DLQR input weights ask: a small box-constrained least-squares problem (CoP bounds),
+   with the landing step kept inside 99 % of the limits (``STEP_MARGIN``).
 
 Without disturbance since the stride start both steps are exact and give the discrete
 DLQR correction, and zero error gives zero correction; after a push the correction acts

@@ -327,3 +327,19 @@ def test_soak_random_pushes_and_changes() -> None:
     # +4 do topple it (1168 falls in 10,000 strides when measured); a broken controller
     # falls nearly every stride
     assert falls < 2000
+
+
+def test_hip_only_control_falls_where_ankle_control_recovers() -> None:
+    """Why the ankle (CoP) inputs: the paper's hip-only design falls on most pushes."""
+    from threelp.control import TimeProjection
+
+    falls = 0
+    for F, timing in (((50, 0), 0.0), ((50, 0), 1 / 3), ((0, 50), 2 / 3), ((0, -50), 0.0)):
+        w = Walker.from_parameters(DEFAULT)
+        w._install(w.gait, TimeProjection.design(w.gait, 0.0, ankle=False))
+        T = w.gait.t_stride
+        w.advance(2 * T + timing * T)
+        w.push(F, T)
+        _steps(w, 10)
+        falls += w.fallen
+    assert falls == 4
