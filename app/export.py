@@ -7,7 +7,8 @@ walker built from the given ``Settings`` (the live walk is not disturbed):
   with the settings' clearance, then ``Clip.to_glb()``;
 - ``export_html(settings, seconds, fps, progress=None) -> str``: the app's own scene
   (``app.scene.Scene``) driven frame by frame on a private, unconnected viser server whose
-  scene serializer (``get_scene_serializer``) records every update with ``insert_sleep``;
+  scene serializer (``get_scene_serializer``) records every update with ``insert_sleep``
+  (ground and skeleton; no overlay or footprints);
   ``StateSerializer.as_html()`` makes a page that replays it without a server.
 
 ``progress`` is called with the fraction done (0..1).  ``check_export(seconds, fps)``
@@ -80,7 +81,11 @@ def export_html(settings: Settings, seconds: float, fps: float,
         server.scene.set_up_direction("+z")
         loop = WalkLoop(settings)
         scene = Scene(server, loop.walker.model.body)
-        scene.follow = False
+        scene.follow = True  # the walker stays where the replay's default camera looks
+        # Only transform updates in the replay: the embedded player does not rewind props
+        # (line / point arrays, batched footprints) when it loops, so they would go stale.
+        scene.overlay = False
+        scene.footprints_on = False
         frame = loop.step(0.0)
         scene.update(frame)
         serializer = server.get_scene_serializer()

@@ -73,7 +73,7 @@ class Scene:
         self._segments: dict[str, object] = {}
         self._prints: list[np.ndarray] = []
         self._slope = None
-        self._overlay_time = -1.0
+        self._overlay_time = -math.inf
         self.root = self.scene.add_frame("/world", show_axes=False)
         self.ground = self.scene.add_grid(
             "/world/ground", width=20.0, height=20.0, plane="xy", cell_size=0.25,
@@ -183,7 +183,8 @@ class Scene:
             self._update_walker(pose)
             self._update_overlay(s, R)
             self._update_push(s, R, pelvis)
-            if frame.new_footprint is not None and frame.snapshot.stride > 0:
+            if (frame.new_footprint is not None and frame.snapshot.stride > 0
+                    and self.footprints_on):
                 self._add_footprint(frame.new_footprint, s.slope)
             elif frame.fallen:
                 self.clear_footprints()
@@ -206,8 +207,8 @@ class Scene:
     def _update_overlay(self, s: Snapshot, R: np.ndarray) -> None:
         for h in (self.legs, self.cop, self.grf):
             _set(h, "visible", bool(self.overlay))
-        now = time.monotonic()
-        if not self.overlay or now - self._overlay_time < 1.0 / OVERLAY_RATE:
+        now = s.time  # walker time: offline recordings get the same rate as the live view
+        if not self.overlay or 0.0 <= now - self._overlay_time < 1.0 / OVERLAY_RATE - 1e-9:
             return
         self._overlay_time = now
         b = s.body
