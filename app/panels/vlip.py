@@ -843,16 +843,25 @@ def _top_view(sim: Simulation, steps: int = 10) -> np.ndarray:
     return _render(fig)
 
 
-def _section(sim: Simulation) -> np.ndarray:
+def _section(sim: Simulation, min_span: float = 0.02) -> np.ndarray:
+    """Fig. 5 right: pre-impact ``(Xdot-, Ydot-)`` [1/s] of successive steps (stance frame)
+    and the orbit's fixed point; at least ``min_span`` [1/s] around the fixed point is shown
+    (so that an unperturbed walk is a point, not magnified round-off)."""
     fig, ax = _figure()
+    fp = sim.orbit.fixed_point
     if sim.steps:
         ax.plot(sim.Xdot, sim.Ydot, "-", color="0.7", lw=0.8)
         sc = ax.scatter(sim.Xdot, sim.Ydot, c=np.arange(sim.steps), cmap="viridis", s=14,
                         zorder=3)
         fig.colorbar(sc, ax=ax, label="step")
-        fp = sim.orbit.fixed_point
-        ax.plot(fp[1], fp[2], "r+", ms=12, mew=2, label="fixed point")
-        ax.legend(fontsize=7)
+    ax.plot(fp[1], fp[2], "r+", ms=12, mew=2, label="fixed point")
+    ax.legend(fontsize=7)
+    for lim, c, v in ((ax.set_xlim, fp[1], sim.Xdot), (ax.set_ylim, fp[2], sim.Ydot)):
+        lo = min(float(np.min(v, initial=c)), c - min_span / 2)
+        hi = max(float(np.max(v, initial=c)), c + min_span / 2)
+        pad = 0.05 * (hi - lo)
+        lim(lo - pad, hi + pad)
+    ax.ticklabel_format(useOffset=False)
     ax.set_xlabel("pre-impact Xdot [1/s]")
     ax.set_ylabel("pre-impact Ydot [1/s]")
     ax.set_title("Poincaré section (pre-impact states)", fontsize=9)
