@@ -231,3 +231,24 @@ def test_rebuilding_the_walker_keeps_its_place():
     loop.request_reset()
     frame = loop.step(1 / 60)
     assert abs(frame.snapshot.q[4] - x) < 1e-9
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scenario=st.sampled_from(["pseudo_passive", "long_double_support", "stage_walking",
+                                 "cop_modulation", "lip_like"]),
+       preset=st.sampled_from(["human", "ijrr_adult", "ijrr_kid"]),
+       speed=_slider("speed"), height=_slider("height"))
+def test_any_scenario_request_walks_or_is_refused_cleanly(scenario, preset, speed, height):
+    loop = WalkLoop()
+    loop.request(preset=preset, height=height)
+    loop.step(1 / 60)
+    loop.request(scenario=scenario, speed=speed)
+    for _ in range(60):
+        frame = loop.step(1 / 30)
+        assert np.all(np.isfinite(frame.snapshot.q))
+        for k, v in frame.readouts.as_dict().items():
+            if isinstance(v, float):
+                assert math.isfinite(v), k
+    if loop.settings.scenario != "custom":
+        assert loop.walker.gait.name == loop.settings.scenario
+    assert abs(loop.settings.speed) <= 2.0
