@@ -736,7 +736,7 @@ class VlipPanel:
                 f"radius {rho:.3f}" if ev.size else "time-projection controller: no eigenvalues")
 
     def close(self) -> None:
-        """Stop the threads and remove the scene nodes and GUI elements."""
+        """Stop the threads and remove the scene nodes (the GUI elements belong to the tab)."""
         if self._closed.is_set():
             return
         self._closed.set()
