@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 from threelp.errors import ParameterError
 from threelp.vlip import (
     HeightConstraint,
+    lambda_L,
     orbital_energies,
     periodic_orbit,
     return_map_eigenvalues,
@@ -113,6 +114,14 @@ def test_fig5_lip_synchronizes_to_a_different_periodic_gait():
         assert abs(Xd - periodic_orbit(C, 0.6).Xdot0) > 1e-3  # the gait velocity moved
     sim = simulate(periodic_orbit(0.95, 0.6, 0.0, z0), (0.02, 0.02), steps=10)
     assert abs(sim.L[-1]) > 2 * abs(sim.L[0])
+    # "C = 1.45 is close to (43) [-Xdot0/Ydot0 = 1.529]: the synchronization is faster than
+    # for C = 1.2": |L| shrinks per step by about |lambda_L| (0.13 vs 0.58)
+    rates = {}
+    for C in (1.2, 1.45):
+        L = simulate(periodic_orbit(C, 0.6, 0.0, z0), (0.02, 0.02), steps=6).L
+        rates[C] = np.abs(L[1:] / L[:-1])
+        assert rates[C][-1] == pytest.approx(abs(lambda_L(C, 0.6, z0)), abs=0.02)
+    assert rates[1.45].max() < 0.5 * rates[1.2].min()
 
 
 def test_world_com_path_is_continuous_across_support_changes():
