@@ -3,11 +3,12 @@
 ``crowd_parameters(n, seed)`` draws the walkers (height 1.5-1.9 m, BMI 19-27, speed
 0.7-1.3 m/s, step frequency on the height-scaled natural line, heading +-25 deg around
 +x, on a jittered grid beside the main walker); infeasible draws fall back to the default
-gait.  ``Batch`` is ``threelp.walker_batch.WalkerBatch`` when it exists, else a list of
-``Walker`` behind the same interface (``advance``, ``snapshots``, ``fallen``,
-``reset``).  ``CrowdView`` draws every walker's bones as instances of one capsule-like
-mesh (``add_batched_meshes_simple``, one instance per bone, per-axis scales), positions
-wrapped into a ``WRAP`` m box around the main walker so the crowd stays in view.
+gait.  ``make_batch`` gives ``threelp.walker_batch.WalkerBatch`` (random phases) when it
+exists, else a list of ``Walker`` behind the same interface (``advance``, ``snapshots``
+in each walker's local frame, ``fallen``, ``reset``).  ``CrowdView`` draws every
+walker's bones as instances of one capsule-like mesh (``add_batched_meshes_simple``, one
+instance per bone, per-axis scales), positions wrapped into a ``WRAP`` m box around the
+main walker so the crowd stays in view.
 """
 
 from __future__ import annotations
@@ -87,7 +88,11 @@ def make_batch(params, origins, headings):
         from threelp.walker_batch import WalkerBatch
     except ImportError:
         return _ListBatch(params, origins, headings)
-    return WalkerBatch(params, origins, headings)
+    phases = np.random.default_rng(len(params)).uniform(0.0, 1.0, len(params))
+    try:
+        return WalkerBatch(params, origins, headings, phases=phases)
+    except TypeError:  # an older signature without phases
+        return WalkerBatch(params, origins, headings)
 
 
 def _dims(bodies: list[Body]) -> dict[str, np.ndarray]:
@@ -100,14 +105,19 @@ def bones(snaps: list[Snapshot], dims: dict[str, np.ndarray],
           clearance: float = 0.05) -> np.ndarray:
     """Bone end points (N, len(CROWD_BONES), 2, 3) of N stick figures (world frame, z up),
     vectorized over the walkers (``app.skeleton.stick_pose`` for one)."""
-    n = len(snaps)
-    q = np.array([s.q for s in snaps])
-    d = np.array([s.d for s in snaps])
-    t = np.array([s.stride_time for s in snaps])
-    t_ds = np.array([s.t_ds for s in snaps])
-    t_ss = np.array([s.t_ss for s in snaps])
-    slope = np.array([s.slope for s in snaps])
-    torso = np.array([s.torso_angle for s in snaps])
+    return bones_of(np.array([s.q for s in snaps]), np.array([s.d for s in snaps]),
+                    np.array([s.stride_time for s in snaps]),
+                    np.array([s.t_ds for s in snaps]), np.array([s.t_ss for s in snaps]),
+                    np.array([s.slope for s in snaps]),
+                    np.array([s.torso_angle for s in snaps]), dims, clearance)
+
+
+def bones_of(q: np.ndarray, d: np.ndarray, t: np.ndarray, t_ds: np.ndarray,
+             t_ss: np.ndarray, slope: np.ndarray, torso: np.ndarray,
+             dims: dict[str, np.ndarray], clearance: float = 0.05) -> np.ndarray:
+    """``bones`` from arrays: states ``q`` (N, 12), sides ``d``, stride times ``t``, timing
+    ``t_ds``, ``t_ss`` [s], ``slope`` and ``torso`` angles [rad]."""
+    n = q.shape[0]
     H = dims["h1"]
     z = np.zeros(n)
     pelvis = np.column_stack([q[:, 2], q[:, 3], H])
@@ -190,6 +200,11 @@ class CrowdView:
         self.batch = make_batch(params, origins, headings)
         self.scales = np.array([p.body.height / 1.7 for p in params])
         self.dims = _dims([p.body for p in params])
+        gaits = [p.gait() for p in params]
+        self.t_ds = np.array([g.t_ds for g in gaits])
+        self.t_ss = np.array([g.t_ss for g in gaits])
+        self.slope = np.array([p.slope for p in params])
+        self.torso = np.array([p.torso_angle for p in params])
         v, f = _capsule()
         k = n * len(CROWD_BONES)
         rng = np.random.default_rng(seed + 1)
@@ -202,13 +217,18 @@ class CrowdView:
     def advance(self, dt: float) -> None:
         self.batch.advance(dt)
         fallen = np.asarray(self.batch.fallen)
-        for i in np.flatnonzero(fallen):
-            self.batch.reset(int(i))
+        if fallen.any() and hasattr(self.batch, "reset"):
+            for i in np.flatnonzero(fallen):
+                self.batch.reset(int(i))
 
     def draw(self, center: np.ndarray) -> None:
         """Update instance transforms; ``center`` (3,) is the main walker's pelvis."""
-        snaps = self.batch.snapshots()
-        pos = bones(snaps, self.dims)
+        b = self.batch
+        if all(hasattr(b, k) for k in ("q", "d", "t")):  # WalkerBatch: its arrays directly
+            pos = bones_of(np.asarray(b.q), np.asarray(b.d), np.asarray(b.t), self.t_ds,
+                           self.t_ss, self.slope, self.torso, self.dims)
+        else:
+            pos = bones(b.snapshots(), self.dims)
         if not hasattr(self.batch, "world_frame"):  # local frames: place and turn them
             c, sn = np.cos(self.headings), np.sin(self.headings)
             x, y = pos[..., 0].copy(), pos[..., 1].copy()

@@ -55,3 +55,32 @@ def test_vectorized_bones_on_a_slope_with_a_lean():
     ref = np.array([[[stick_pose(s).joints[a], stick_pose(s).joints[b]] for a, b in CROWD_BONES]
                     for s in snaps])
     np.testing.assert_allclose(got, ref, atol=1e-12)
+
+
+def test_crowd_view_with_the_batch_matches_the_snapshots():
+    """The fast path (the batch's arrays) draws what its snapshots say."""
+    import viser
+
+    from app.crowd import CrowdView
+    from tests.app.helpers import free_port
+
+    server = viser.ViserServer(port=free_port(), verbose=False)
+    try:
+        view = CrowdView(server, 6, seed=4)
+        for _ in range(20):
+            view.advance(1 / 30)
+        b = view.batch
+        ref = bones(b.snapshots(), view.dims)
+        fast = None
+        if all(hasattr(b, k) for k in ("q", "d", "t")):
+            from app.crowd import bones_of
+
+            fast = bones_of(np.asarray(b.q), np.asarray(b.d), np.asarray(b.t), view.t_ds,
+                            view.t_ss, view.slope, view.torso, view.dims)
+            np.testing.assert_allclose(fast, ref, atol=1e-12)
+        view.draw(np.zeros(3))
+        pos = np.asarray(view.handle.batched_positions)
+        assert pos.shape == (6 * len(CROWD_BONES), 3) and np.all(np.isfinite(pos))
+        view.remove()
+    finally:
+        server.stop()
