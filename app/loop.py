@@ -28,7 +28,7 @@ import numpy as np
 from app import skeleton
 from app.feasible import INFEASIBLE, nearest_feasible, solve
 from app.readouts import Readouts, ReadoutValues
-from app.settings import SPECS, Settings
+from app.settings import SPECS, Settings, frequency_range
 from threelp.walker import GaitParameters, Snapshot, Walker
 
 __all__ = ["PUSH_DIRECTIONS", "Frame", "WalkLoop"]
@@ -186,6 +186,13 @@ class WalkLoop:
         if scenario_walk:
             self.walker = self._build(new)
             self._notify("Gait", f"scenario: {new.scenario}", "info")
+            if new.scenario != "custom":  # show the scenario's timing on the sliders
+                g = self.walker.gait
+                lo, hi = frequency_range(new.height)
+                shown = {"step_frequency": round(min(max(g.step_frequency, lo), hi), 2),
+                         "double_support": round(min(max(100 * g.ds_fraction, 0.0), 40.0), 1)}
+                self.settings = new.with_(**shown)
+                self.gui_sync.update(shown)
         else:
             params, _ = solve(new)
             changes = _differs(self.walker.target, params)
@@ -198,7 +205,6 @@ class WalkLoop:
         return self.settings
 
     def _clamped(self, req: Settings) -> Settings:
-        from app.settings import frequency_range
         out = {}
         for n, spec in SPECS.items():
             v = getattr(req, n)

@@ -91,6 +91,9 @@ def test_scenario_builds_a_new_walker_and_timing_sliders_leave_it():
     loop.request(scenario="pseudo_passive")
     loop.step(1 / 60)
     assert loop.walker.gait.name == "pseudo_passive"
+    T = loop.walker.gait.t_stride
+    assert loop.settings.step_frequency == pytest.approx(1 / T, abs=0.006)
+    assert loop.gui_sync["step_frequency"] == loop.settings.step_frequency
     run(loop, 2.0)
     assert not loop.walker.fallen
     loop.request(step_frequency=1.8)
