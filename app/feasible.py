@@ -16,15 +16,19 @@ import math
 from dataclasses import dataclass, fields
 from functools import lru_cache
 
+import numpy as np
+
 from app.settings import SPECS, Settings, frequency_range
 from threelp.control import TimeProjection
-from threelp.errors import GaitError, ParameterError
+from threelp.errors import ThreeLPError
 from threelp.gait import Gait, limit_errors, scenario
 from threelp.walker import GaitParameters
 
 __all__ = ["Resolution", "check", "nearest_feasible", "solve"]
 
-INFEASIBLE = (GaitError, ParameterError)
+# What a request can fail with: the walk3lp errors, and numerical failures of the solvers
+# (a singular system, a DLQR without a solution) for extreme slider corners.
+INFEASIBLE = (ThreeLPError, ValueError, ArithmeticError, np.linalg.LinAlgError)
 _BISECTIONS = 14
 
 

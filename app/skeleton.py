@@ -98,8 +98,16 @@ def stick_pose(s: Snapshot, clearance: float = 0.05) -> StickPose:
                                     "right": right_stance or s.stride_time < s.t_ds})
 
 
+FAILURES: list[str] = []  # character.pose errors (the frame is drawn as a stick figure)
+
+
 def pose(s: Snapshot, clearance: float = 0.05):
-    """``character.pose(s, clearance=...)`` if available, else ``stick_pose``."""
+    """``character.pose(s, clearance=...)`` if available, else (or if it fails for this
+    snapshot: the frame must be drawn) ``stick_pose``."""
     if HAVE_CHARACTER:
-        return _pose(s, clearance=clearance)
+        try:
+            return _pose(s, clearance=clearance)
+        except Exception as err:  # logged; the walk goes on
+            FAILURES.append(f"{type(err).__name__}: {err}")
+            del FAILURES[:-20]
     return stick_pose(s, clearance)

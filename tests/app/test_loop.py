@@ -197,6 +197,9 @@ def _slider(name: str):
 def test_any_slider_combination_gives_finite_readouts(mass, height, speed, freq, ds, slope,
                                                       drag, torso, gravity, cost, natural,
                                                       width, preset):
+    from app import skeleton
+
+    skeleton.FAILURES.clear()
     loop = WalkLoop(pose=True)
     run(loop, 0.3)
     lo, hi = frequency_range(height)
@@ -213,6 +216,7 @@ def test_any_slider_combination_gives_finite_readouts(mass, height, speed, freq,
         assert np.all(np.isfinite(frame.snapshot.q))
         for v in frame.pose.joints.values():
             assert np.all(np.isfinite(v))
+    assert not skeleton.FAILURES, skeleton.FAILURES[:3]  # character.pose never failed
     s = loop.settings
     for name, spec in SPECS.items():
         v = getattr(s, name)
