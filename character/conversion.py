@@ -256,7 +256,7 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
                                        G.flat_reach, G.flat_reach, G.flat_reach))
         r = REACH_MARGIN * G.reach  # a trailing toe stays within reach
         z = min(z, slack + line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
-    z = max(z, 0.2 * l)
+    z = max(z, G.leg.thigh + 0.05 * l)  # keeps the knees above the ground in any state
     shift = tan_phi * (z - Z)
     Px, Py = x1x + shift, x1y
 

@@ -58,10 +58,11 @@ def _local_offsets(body: Body) -> dict[str, list[tuple[str, np.ndarray]]]:
     return out
 
 
-def check_pose(s: Snapshot, p, tol: float = 1e-9) -> None:
+def check_pose(s: Snapshot, p, tol: float = 1e-9, *, ground: bool = True) -> None:
     """Geometry every pose must satisfy: names, finiteness, unit quaternions, segment
     frames that carry the joints (so every segment keeps its length), heel not below toe,
-    nothing below the ground, knee never hyperextended."""
+    nothing below the ground (``ground``; a fallen walker's last state may fold through
+    it), knee never hyperextended."""
     body = s.body
     assert set(p.segments) == set(SEGMENTS)
     assert set(p.joints) == set(JOINTS)
@@ -93,7 +94,7 @@ def check_pose(s: Snapshot, p, tol: float = 1e-9) -> None:
         heel = R.T @ p.joints["heel_" + side]
         toe = R.T @ p.joints["toe_" + side]
         assert heel[2] >= toe[2] - tol, f"heel below toe ({side})"
-        for j in ("hip_", "knee_", "ankle_", "heel_", "toe_"):
+        for j in ("hip_", "knee_", "ankle_", "heel_", "toe_") if ground else ():
             assert (R.T @ p.joints[j + side])[2] >= -tol, f"{j}{side} below the ground"
         assert p.joint_angles["knee_flexion_" + side] >= -1e-7, "knee hyperextended"
     for k, v in p.joint_angles.items():

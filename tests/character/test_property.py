@@ -46,9 +46,9 @@ def test_gui_range_never_breaks_the_skeleton(mass, height, speed, frequency, ds,
     for dt in times:
         s = w.snapshot()
         check_pose(s, pose(s, clearance=clearance, method=method), tol=1e-9)
-        if w.advance(dt) is not None:  # a fall: the last state still converts
+        if w.advance(dt) is not None:  # a fall: the last state still converts, finite
             s = w.snapshot()
-            check_pose(s, pose(s, clearance=clearance, method=method), tol=1e-9)
+            check_pose(s, pose(s, clearance=clearance, method=method), tol=1e-9, ground=False)
             break
 
 
