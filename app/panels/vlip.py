@@ -167,12 +167,13 @@ def _figure(size: tuple[int, int] = PLOT_SIZE) -> tuple[Any, Any]:
 
     fig = Figure(figsize=(size[0] / 100, size[1] / 100), dpi=100)
     FigureCanvasAgg(fig)
+    # fixed margins (tight_layout would cost a third of the rendering time)
+    fig.subplots_adjust(left=0.16, right=0.96, bottom=0.14, top=0.91)
     return fig, fig.add_subplot(1, 1, 1)
 
 
 def _render(fig: Any) -> np.ndarray:
     """RGB uint8 image of an Agg figure."""
-    fig.tight_layout()
     fig.canvas.draw()
     img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
     return img
@@ -819,6 +820,7 @@ def _top_view(sim: Simulation, steps: int = 10) -> np.ndarray:
     """Fig. 5 left: the first ``steps`` steps, stance feet, CoM, and the part of the
     switching ellipse (eq. 31) where each step ends (world frame of ``sim``)."""
     fig, ax = _figure()
+    fig.subplots_adjust(left=0.19)
     n = min(steps, sim.steps)
     if n:
         _, p = sim.com(24)
@@ -924,6 +926,7 @@ def _eig3lp_image(ev: NDArray[np.complex128]) -> np.ndarray:
 
 def _map_image(res: StabilityMap, here: tuple[float, float] | None = None) -> np.ndarray:
     fig, ax = _figure((420, 360))
+    fig.subplots_adjust(right=0.9)
     d = np.where(res.exists, res.delta, np.nan)
     if np.isfinite(d).any() and res.C.size >= 2 and res.values.size >= 2:
         dm = np.ma.masked_invalid(np.minimum(d, 2.0))
