@@ -1,6 +1,7 @@
 """web app: one display frame against the 1/60 s budget, the paced loop with 0 / 1 / 10
 connected clients (frame compute median and p99, achieved frame rate, CPU share), the
-100-walker crowd, and server memory over a long walk with pushes and slider changes.
+100-walker crowd, the update latency to a headless Chromium (report), and server memory
+over a long walk with pushes and slider changes.
 
 Clients are raw websocket connections speaking viser's protocol (they receive and
 discard every message, like a browser that renders instantly).  The memory run walks
@@ -115,6 +116,54 @@ def _paced_run(h: Harness, clients: int, seconds: float) -> None:
         app.stop()
 
 
+def _browser_latency(h: Harness, samples: int = 15) -> None:
+    """Server -> headless Chromium latency of an update in the running app: a GUI text
+    stamped with the server clock, seen by a MutationObserver (the scene's pose updates
+    share the same websocket flushes).  Software WebGL: includes a slow render loop."""
+    chromium = os.environ.get("WALK3LP_CHROMIUM", "/usr/bin/chromium")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        print("  (browser latency skipped: no playwright)")
+        return
+    if not os.path.exists(chromium):
+        print(f"  (browser latency skipped: no Chromium at {chromium})")
+        return
+    app = App(port=free_port(), fps=60, verbose=False)
+    probe = app.server.gui.add_markdown("LAT:0")
+    try:
+        app.start()
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, headless=True,
+                                        args=["--no-sandbox", "--enable-unsafe-swiftshader",
+                                              "--use-angle=swiftshader"])
+            page = browser.new_page(viewport={"width": 1000, "height": 700})
+            page.goto(app.url)
+            page.get_by_text("LAT:0").first.wait_for(timeout=120_000)
+            page.evaluate("""() => { window.__lat = [];
+                new MutationObserver(() => {
+                  for (const el of document.querySelectorAll('p')) {
+                    const m = /^LAT:([0-9.]+)$/.exec(el.textContent.trim());
+                    if (m && m[1] !== window.__last) { window.__last = m[1];
+                      window.__lat.push(Date.now() / 1000 - parseFloat(m[1])); } } })
+                .observe(document.body, {subtree: true, childList: true,
+                                         characterData: true}); }""")
+            for _ in range(samples):
+                probe.content = f"LAT:{time.time():.6f}"
+                time.sleep(0.4)
+            lat = [x for x in page.evaluate("() => window.__lat") if 0 <= x < 60]
+            browser.close()
+        if lat:
+            h.record("server -> headless Chromium update latency (median)",
+                     float(np.median(lat)), baseline_name="1/60 s", baseline_seconds=BUDGET,
+                     note=f"{len(lat)}/{samples} seen, max {max(lat) * 1e3:.0f} ms, "
+                     "software WebGL")
+        else:
+            print("  (browser latency: no update seen)")
+    finally:
+        app.stop()
+
+
 def benchmarks(h: Harness) -> None:
     loop = WalkLoop()
     for _ in range(30):
@@ -153,6 +202,8 @@ def benchmarks(h: Harness) -> None:
     seconds = float(os.environ.get("WALK3LP_BENCH_PACED_SECONDS", "6"))
     for clients in (0, 1, 10):
         _paced_run(h, clients, seconds)
+
+    _browser_latency(h)
 
     # Memory: a long walk with pushes and slider changes, unpaced.
     walk = float(os.environ.get("WALK3LP_BENCH_WALK_SECONDS", "600"))
