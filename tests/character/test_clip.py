@@ -115,3 +115,14 @@ def test_bad_arguments():
         record(w, -1.0, 60)
     with pytest.raises(ParameterError):
         record(w, 1.0, 60, method="nope")
+
+
+def test_a_fall_ends_the_recording():
+    w = Walker.from_parameters(GaitParameters())
+    w.push((0.0, 1.5 * w.model.weight), 1.0, start=0.2)
+    c = record(w, 5.0, 60, loop=True)
+    assert c.fall is not None and not c.loop
+    assert 0 < len(c) < 300
+    assert c.duration == pytest.approx(len(c) * c.times[1])
+    assert all(np.isfinite(v).all() for v in c.joint_positions.values())
+    assert c.to_glb()[:4] == b"glTF"
