@@ -99,6 +99,19 @@ def test_speed_slider_changes_the_walk(app, page):
     wait_for(lambda: app.loop.walker.parameters.speed == pytest.approx(1.25), timeout=60)
 
 
+def test_dragging_the_slider_by_keyboard_moves_the_value(app, page):
+    lab = page.locator("label", has_text="Speed [m/").first
+    row = lab.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+    thumb = row.get_by_role("slider").first
+    before = app.loop.settings.speed
+    thumb.focus()
+    for _ in range(5):
+        thumb.press("ArrowLeft")
+    wait_for(lambda: app.loop.settings.speed == pytest.approx(before - 0.05, abs=1e-6),
+             timeout=60)
+    wait_for(lambda: app.loop.walker.target.speed == pytest.approx(before - 0.05), timeout=60)
+
+
 def test_push_button_pushes(app, page):
     n = app.loop.pushes_started
     page.get_by_role("button", name="Push forward").click()
