@@ -28,7 +28,7 @@ import numpy as np
 import pygltflib as gl
 
 from character.conversion import SEGMENTS
-from character.meshes import segment_meshes
+from character.meshes import COLORS, segment_meshes
 
 if TYPE_CHECKING:
     from character.clip import Clip
@@ -41,8 +41,7 @@ PARENTS = {"pelvis": None, "torso": "pelvis", "head": "torso",
 # world (x forward, y left, z up) -> glTF (x left, y up, z forward): a rotation
 _M = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
 ROOT_ROTATION = (0.5, -0.5, -0.5, -0.5)  # wxyz of _M
-_COLORS = {"pelvis": (0.55, 0.55, 0.6), "torso": (0.55, 0.55, 0.6), "head": (0.9, 0.75, 0.6),
-           "left": (0.25, 0.45, 0.85), "right": (0.85, 0.3, 0.25)}
+_COLORS = {k: tuple(c / 255.0 for c in rgba[:3]) for k, rgba in COLORS.items()}
 
 
 def _qconj(q: np.ndarray) -> np.ndarray:

@@ -11,7 +11,8 @@ joint, x forward, y left, z up in the neutral pose), so a world vertex is
 - ``pelvis``: a capsule across the hips; ``torso``: a box from the pelvis up to the neck;
   ``head``: a sphere above the neck.
 
-Dimensions are shares of the body height (De Leva-like widths, not measured).
+Dimensions are shares of the body height (De Leva-like widths, not measured).  Faces are
+coloured per body part (``COLORS``: left blue, right red).
 """
 
 from __future__ import annotations
@@ -21,7 +22,12 @@ import trimesh
 
 from threelp.body import Body
 
-__all__ = ["segment_meshes"]
+__all__ = ["COLORS", "segment_meshes"]
+
+# RGBA per body part (left blue, right red, like the plots); also the glTF materials
+COLORS = {"pelvis": (140, 140, 153, 255), "torso": (140, 140, 153, 255),
+          "head": (230, 191, 153, 255), "left": (64, 115, 217, 255),
+          "right": (217, 77, 64, 255)}
 
 
 def _capsule_down(length: float, radius: float) -> trimesh.Trimesh:
@@ -56,4 +62,7 @@ def segment_meshes(body: Body) -> dict[str, trimesh.Trimesh]:
         foot.apply_translation([(toe - body.heel_length) / 2, 0.0,
                                 -body.ankle_height + fh / 2])
         out["foot_" + side] = foot
+    for name, m in out.items():
+        part = name.split("_")[-1] if "_" in name else name
+        m.visual.face_colors = COLORS[part]
     return out
