@@ -271,7 +271,12 @@ class WalkLoop:
         if not self.paused:
             dt = min(max(wall_dt, 0.0), MAX_SIM_DT) * self.rate
             if dt > 0:
-                w.advance(dt)
+                try:
+                    w.advance(dt)
+                except INFEASIBLE as err:  # an intermediate gait of a spread-out change
+                    self._notify("Transition", f"{err}; switched to the new gait at once",
+                                 "warning")
+                    self.walker = w = self._build(self.settings)
                 self._since_reset += dt
                 self._since_fall += dt
                 if w.fallen:

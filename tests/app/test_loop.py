@@ -259,3 +259,16 @@ def test_any_scenario_request_walks_or_is_refused_cleanly(scenario, preset, spee
     if loop.settings.scenario != "custom":
         assert loop.walker.gait.name == loop.settings.scenario
     assert abs(loop.settings.speed) <= 2.0
+
+
+def test_a_failing_intermediate_gait_does_not_stop_the_loop():
+    """An imposed width valid for the target body but not for an intermediate one
+    (threelp's spread-over-strides step raises): the loop jumps to the target instead."""
+    loop = WalkLoop(pose=False)
+    run(loop, 0.3)
+    loop.request(mass=1.0, height=2.36, speed=-2.0, step_frequency=frequency_range(2.36)[0],
+                 double_support=0.0, slope=-20.0, drag=-20.0, torso_angle=-30.0,
+                 gravity=20.0, input_cost=-4.0, natural_width=False, step_width=238.0)
+    for _ in range(90):
+        frame = loop.step(1 / 30)
+        assert np.all(np.isfinite(frame.snapshot.q))
