@@ -49,14 +49,18 @@ def _add_settings(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("settings (GUI units; ranges as in the GUI)")
     for flag, name in FLAGS.items():
         s = SPECS[name]
-        extra = " (omit for the natural width)" if name == "step_width" else ""
-        extra += (" (default: 1.7 x sqrt(1.7 m / height))" if name == "step_frequency"
-                  else f" (default {s.default:g})")
+        if name == "step_width":
+            extra = " (omit for the natural width)"
+        elif name == "step_frequency":
+            extra = " (default 1.7 x sqrt(1.7 m / height))"
+        else:
+            extra = f" (default {s.default:g})"
         rng = ("1..3 x sqrt(1.7 m / height)" if name == "step_frequency"
                else f"{s.low:g}..{s.high:g}")
+        text = "steps per second" if name == "step_frequency" else s.help
         g.add_argument(f"--{flag}", dest=name, type=float, default=None, metavar=s.unit.upper()
                        .replace(" ", "_").replace("%", "PCT").replace("/", "_PER_"),
-                       help=f"{s.help} [{s.unit}], {rng}{extra}".replace("%", "%%"))
+                       help=f"{text} [{s.unit}], {rng}{extra}".replace("%", "%%"))
     g.add_argument("--preset", choices=PRESETS, default="human",
                    help="body preset: scaled human, or seed 000's point-mass adult / kid")
     g.add_argument("--scenario", choices=SCENARIO_CHOICES, default="custom",
