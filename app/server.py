@@ -210,6 +210,8 @@ class App:
             try:
                 if hasattr(vlip, "track_3lp"):
                     vlip.track_3lp(loop.walker)  # cheap for the same walker
+                if hasattr(vlip, "rate"):  # the app's pause and real-time factor
+                    vlip.rate = 0.0 if loop.paused else loop.rate
                 if hasattr(vlip, "anchor"):  # the VLIP walker beside the skeleton on screen
                     s = frame.snapshot
                     x = float(slope_to_world(s.slope)[0] @ [s.q[2], s.q[3], s.body.h1])
