@@ -45,9 +45,15 @@ App hooks: ``anchor`` (3,) [m], ``rate`` (real-time factor; 0 pauses), ``track_3
 from __future__ import annotations
 
 import math
+import os
+import pickle
 import queue
+import subprocess
+import sys
 import threading
 import time
+import uuid
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -87,6 +93,11 @@ SWITCH_MARGIN = 0.25
 EXTEND_AHEAD = 4
 #: Largest walker time step per frame [s] (a stalled frame does not jump far).
 MAX_DT = 0.25
+#: Run the heavy jobs in a child process (False: in worker threads of this process). The
+#: environment variable ``WALK3LP_VLIP_CHILD=0`` turns it off.
+USE_CHILD_PROCESS = os.environ.get("WALK3LP_VLIP_CHILD", "1") != "0"
+#: Seconds the compute child may take to start.
+CHILD_START_TIMEOUT = 60.0
 #: CoM trail points and footholds kept in the scene.
 TRAIL_POINTS = 240
 TRAIL_FEET = 16
@@ -118,7 +129,9 @@ class Chunk:
     -1, the world sign of the simulation's ``y`` axis; ``swing`` the swing-foot constraints
     of each step; ``t0`` [s] panel time at which the chunk starts; ``v0`` the perturbation
     ``(dXdot, dYdot, dzdot)`` [1/s, 1/s, m/s] of its first post-impact state from the orbit's
-    (the ``perturbation`` given to ``simulate``).
+    (the ``perturbation`` given to ``simulate``); ``uid`` its identity (chunks cross the
+    process boundary as copies); ``extends`` the ``uid`` of the chunk it continues unchanged
+    from its end (None: it starts a new orbit or a push).
     """
 
     sim: Simulation
@@ -127,6 +140,8 @@ class Chunk:
     swing: list[SwingFoot]
     t0: float
     v0: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    uid: str = field(default_factory=lambda: uuid.uuid4().hex)
+    extends: str | None = None
 
     @property
     def end_time(self) -> float:
@@ -200,6 +215,7 @@ class VlipPanel:
         self._time = 0.0
         self._chunk: Chunk | None = None
         self._next_chunk: Chunk | None = None
+        self._extensions: dict[str, Chunk] = {}  # extension of the waiting next chunk
         self._analysis: Analysis | None = None
         self._results: queue.Queue[tuple[str, int, Any]] = queue.Queue()
         self._jobs: queue.Queue[tuple[str, int, Any]] = queue.Queue()
@@ -219,6 +235,8 @@ class VlipPanel:
         self._fell_at: float | None = None
         self._restarting = False
         self._last_orbit: PeriodicOrbit | None = None  # (worker thread only)
+        self._compute = _Compute("vlip-worker")
+        self._map_compute = _Compute("vlip-map")
         self._step = -1
         self._com_world: FloatArray | None = None
         self._drawn: Chunk | None = None
@@ -378,17 +396,29 @@ class VlipPanel:
                 "map": self.gui_map, "eig3lp": self.gui_3lp_eig}
 
     def _switch_point(self) -> tuple[Chunk, int] | None:
-        """``(chunk, k)``: the walker's chunk and the step whose end is the next support
-        change at least ``SWITCH_MARGIN`` [s] ahead (None: no usable chunk, start now). A
-        chunk waiting to start (``_next_chunk``) is where the walker is going: it counts."""
-        ch = self._next_chunk if self._next_chunk is not None else self._chunk
-        if ch is None or ch.sim.steps == 0 or self._fallen():
+        """``(chunk, k)``: the chunk and step whose end is the walker's next support change
+        at least ``SWITCH_MARGIN`` [s] ahead: in the current chunk (before the waiting
+        ``_next_chunk`` starts), else in the waiting one. None: no usable chunk (start now)."""
+        if self._chunk is None or self._fallen():
             return None
-        ends = ch.t0 + ch.sim.start + ch.sim.duration
-        ahead = np.flatnonzero(ends >= self._time + SWITCH_MARGIN)
-        if ahead.size == 0:
-            return None if ch.sim.fell is not None else (ch, ch.sim.steps - 1)
-        return ch, int(ahead[0])
+        horizon = self._time + SWITCH_MARGIN
+        nxt = self._next_chunk
+        for ch in (self._chunk, nxt):
+            if ch is None or ch.sim.steps == 0:
+                continue
+            ends = ch.t0 + ch.sim.start + ch.sim.duration
+            ok = ends >= horizon
+            if ch is self._chunk and nxt is not None:
+                # up to where the next chunk starts (its start too if it only extends this)
+                ok &= (ends <= nxt.t0 + 1e-9) if nxt.extends == ch.uid else (
+                    ends < nxt.t0 - 1e-9)
+            ahead = np.flatnonzero(ok)
+            if ahead.size:
+                return ch, int(ahead[0])
+        last = nxt if nxt is not None and nxt.sim.steps else self._chunk
+        if last.sim.steps == 0 or last.sim.fell is not None:
+            return None
+        return last, last.sim.steps - 1
 
     def _fallen(self) -> bool:
         ch = self._chunk
@@ -404,11 +434,14 @@ class VlipPanel:
             if kind == "eig3lp":
                 self._pending_images["eig3lp"] = r
                 continue
-            if kind == "extension":  # valid while the walker is on the chunk it extends
+            if kind == "extension":  # valid while the walker is on (or going to) its source
                 src, nxt = r
-                if src is self._chunk and self._next_chunk is None:
+                if (self._chunk is not None and src == self._chunk.uid
+                        and self._next_chunk is None):
                     self._next_chunk = nxt
                     self._extend_requested = False
+                elif self._next_chunk is not None and src == self._next_chunk.uid:
+                    self._extensions = {src: nxt}
                 continue
             if gen != self._gen:
                 continue  # stale: parameters changed or another push since
@@ -427,7 +460,8 @@ class VlipPanel:
                 self.gui_info.content = r
 
     def _set_chunk(self, ch: Chunk) -> None:
-        self._chunk, self._next_chunk = ch, None
+        self._chunk, self._next_chunk = ch, self._extensions.pop(ch.uid, None)
+        self._extensions.clear()
         self._extend_requested = False
         self._step = -1
         if ch.t0 > self._time:
@@ -470,7 +504,7 @@ class VlipPanel:
         if (not self._extend_requested and self._next_chunk is None and sim.fell is None
                 and k >= sim.steps - EXTEND_AHEAD):
             self._extend_requested = True
-            self._jobs.put(("extend", self._gen, ch))
+            self._jobs.put(("extend", self._gen, (ch,)))
         p = sim.paths[k].at(tau - sim.start[k])
         com_s = np.array([[sim.S * p.X[0], sim.D * p.Y[0], p.z[0]]])
         sw = ch.swing[k].metric(p.X, p.Y, sim.S, sim.D)
@@ -530,6 +564,7 @@ class VlipPanel:
     def cancel_stability_map(self) -> None:
         """Ask a running stability map to stop after its current row."""
         self._map_cancel.set()
+        self._map_compute.cancel()
 
     @property
     def map_running(self) -> bool:
@@ -542,26 +577,15 @@ class VlipPanel:
             return self._map_result
 
     def _compute_map(self, p: Params, n: int, by_T: bool) -> None:
-        Cs = np.linspace(0.9, 2.5, n)
-        t0 = time.perf_counter()
-
-        def progress(done: int, total: int) -> bool:
-            self._map_progress = 100.0 * done / total
-            return not (self._map_cancel.is_set() or self._closed.is_set())
+        def emit(what: str, value: Any) -> None:
+            if what == "progress":
+                self._map_progress = float(value)
 
         try:
-            if by_T:
-                res = stability_map(Cs, T=np.linspace(0.4, 1.0, n), a=p.a, z0=p.z0,
-                                    progress=progress, cancel=self._map_cancel)
-            else:
-                res = stability_map(Cs, T=p.T, a=np.linspace(0.0, 0.05, n), z0=p.z0,
-                                    progress=progress, cancel=self._map_cancel)
-            img = _map_image(res, (p.C, p.T) if by_T else (p.C, p.a))
-            status = (f"{'done' if res.complete else 'cancelled'} in "
-                      f"{time.perf_counter() - t0:.1f} s; stable points: "
-                      f"{int(res.stable.sum())} / {int(res.exists.sum())} with an orbit")
-        except (ThreeLPError, ValueError, FloatingPointError) as e:
-            res, img, status = None, _blank(f"stability map failed: {e}"), f"failed: {e}"
+            res, img, status = self._map_compute.call("map", (p, n, by_T), emit,
+                                                      cancel=self._map_cancel)
+        except Exception as e:  # the child died, or the map failed
+            res, img, status = None, None, f"failed: {type(e).__name__}: {e}"
         with self._map_lock:
             self._map_result = res
             self._map_image = img
@@ -583,7 +607,6 @@ class VlipPanel:
             self.gui_map_info.content = status
 
     # -- the worker ----------------------------------------------------------------------
-    # -- the worker ----------------------------------------------------------------------
     def _work(self) -> None:
         while not self._closed.is_set():
             try:
@@ -604,91 +627,24 @@ class VlipPanel:
                             kind, gen, arg = job
                     else:
                         self._jobs.put(job)
+
+            def emit(what: str, value: Any, gen: int = gen) -> None:
+                self._results.put((what, gen, value))
+
             try:
                 if kind == "params":
-                    self._do_params(gen, *arg)
-                elif kind == "push":
-                    self._do_push(gen, *arg)
-                elif kind == "extend":
-                    nxt = _continue_chunk(arg, arg.sim.steps - 1, (0.0, 0.0))
-                    if nxt is not None:
-                        self._results.put(("extension", gen, (arg, nxt)))
-                elif kind == "eig3lp":
-                    self._results.put(("eig3lp", gen, _eig3lp_image(arg)))
+                    p, at = arg
+                    orbit = self._compute.call("params", (p, at, self._com_world,
+                                                          self._time, self._last_orbit), emit)
+                    if orbit is not None:
+                        self._last_orbit = orbit
+                else:
+                    self._compute.call(kind, arg, emit)
             except Exception as e:  # keep the worker alive; show the error
-                self._results.put(("message", gen, f"**error:** {type(e).__name__}: {e}"))
+                if not self._closed.is_set():
+                    emit("message", f"**error:** {type(e).__name__}: {e}")
 
-    def _do_params(self, gen: int, p: Params, at: tuple[Chunk, int] | None) -> None:
-        """A new parameter set: the orbit, a chunk on it from the next support change (CoM
-        position continuous, the velocity the new orbit's), then eigenvalues and plots."""
-        try:
-            orbit = self._solve_orbit(p)
-        except ThreeLPError as e:
-            self._results.put(("message", gen, f"**no periodic orbit:** {e}"))
-            return
-        sim = simulate(orbit, (0.0, 0.0), steps=FIRST_STEPS, S=p.S, D=p.D)
-        if at is None:
-            com = np.zeros(3) if self._com_world is None else self._com_world
-            base = com[:2] - np.array([p.S * orbit.X0, p.D * orbit.Y0])
-            chunk = _make_chunk(sim, base, 1.0, self._time)
-        else:
-            old, k = at
-            o = old.sim
-            end = o.paths[k].at(o.duration[k])
-            com = old.world(k, np.array([[o.S * end.X[0], o.D * end.Y[0], end.z[0]]]))[0]
-            flip = -old.flip * float(o.lateral[k])  # the next stance frame's lateral sign
-            base = com[:2] - np.array([p.S * orbit.X0, flip * p.D * orbit.Y0])
-            previous = old.base + np.array([o.footholds[k, 0], old.flip * o.footholds[k, 1]])
-            chunk = _make_chunk(sim, base, flip, old.t0 + float(o.start[k] + o.duration[k]),
-                                previous=previous)
-        self._results.put(("chunk", gen, chunk))
-        self._results.put(("analysis", gen, self._analyse(p, orbit, chunk.v0)))
-
-    def _solve_orbit(self, p: Params) -> PeriodicOrbit:
-        """``periodic_orbit`` warm-started from the last orbit (a slider moves a little at a
-        time: Newton converges in a few iterations where the 3D LIP guess may need the slow
-        continuation), falling back to the library's own strategy."""
-        last = self._last_orbit
-        orbit: PeriodicOrbit | None = None
-        if last is not None and p.a != 0.0 and last.a != 0.0:
-            new = lip_periodic_velocities(p.T, p.z0)
-            old = lip_periodic_velocities(last.T, last.z0)
-            guess = (last.D_X, last.D_Y, last.Xdot0 + float(new[0] - old[0]),
-                     last.Ydot0 + float(new[1] - old[1]))
-            try:
-                orbit = periodic_orbit(p.C, p.T, p.a, p.z0, guess=guess)
-            except GaitError:
-                orbit = None
-        if orbit is None:
-            orbit = periodic_orbit(p.C, p.T, p.a, p.z0)
-        self._last_orbit = orbit
-        return orbit
-
-    def _do_push(self, gen: int, p: Params, dv: tuple[float, float],
-                 at: tuple[Chunk, int] | None) -> None:
-        old, k = at if at is not None else (None, -1)
-        chunk = None if old is None else _continue_chunk(old, k, dv, steps=FIRST_STEPS)
-        if chunk is None:
-            self._results.put(("done", gen, None))  # nothing to push (fallen, restarting)
-            return
-        self._results.put(("chunk", gen, chunk))
-        self._results.put(("analysis", gen, self._analyse(p, chunk.sim.orbit, chunk.v0)))
-
-    def _analyse(self, p: Params, orbit: PeriodicOrbit, v0: tuple[float, float, float]
-                 ) -> Analysis:
-        """Eigenvalues and the plots of ``PLOT_STEPS`` steps from the chunk's start."""
-        try:
-            eig: ReturnMapEigenvalues | None = return_map_eigenvalues(orbit)
-        except ThreeLPError:
-            eig = None
-        sim = simulate(orbit, v0, steps=PLOT_STEPS, S=p.S, D=p.D)
-        an = Analysis(p, orbit, eig, sim, message=_summary(orbit, eig, sim))
-        an.images["top"] = _top_view(sim)
-        an.images["section"] = _section(sim)
-        an.images["eig"] = _eig_image(orbit, eig)
-        an.per_step = _per_step(sim)
-        return an
-
+    # -- the 3LP walker's Poincaré view -----------------------------------------------------
     def track_3lp(self, walker: Any) -> None:
         """Show the stride-start errors and closed-loop eigenvalues of a ``threelp.Walker``
         (anything with ``errors``, a list of 6-vectors ``E``, and ``controller.eigenvalues()``);
@@ -730,7 +686,7 @@ class VlipPanel:
             except (ThreeLPError, ValueError, np.linalg.LinAlgError):
                 ev = np.zeros(0, complex)
             ev = ev[np.isfinite(ev)]
-            self._jobs.put(("eig3lp", self._gen, ev))
+            self._jobs.put(("eig3lp", self._gen, (ev,)))
             rho = float(np.abs(ev).max()) if ev.size else float("nan")
             self.gui_3lp_info.content = (
                 f"time-projection controller: {ev.size} closed-loop eigenvalues, spectral "
@@ -741,16 +697,16 @@ class VlipPanel:
         if self._closed.is_set():
             return
         self._closed.set()
-        self._map_cancel.set()
-        self._worker.join(timeout=5.0)
+        self.cancel_stability_map()
+        self._compute.close()
+        self._map_compute.close()
+        self._worker.join(timeout=10.0)
         if self._map_thread is not None:
             self._map_thread.join(timeout=30.0)
         for node in (self._com, self._legs, self._swing_foot, self._stance_foot,
                      self._ellipse, self._trail, self._footholds, self._root):
             node.remove()
 
-
-# -- chunks ------------------------------------------------------------------------------
 
 # -- chunks ------------------------------------------------------------------------------
 def _make_chunk(sim: Simulation, base: FloatArray, flip: float, t0: float,
@@ -796,6 +752,304 @@ def _continue_chunk(ch: Chunk, k: int, dv: tuple[float, float], steps: int = CHU
     return _make_chunk(nxt, base, -ch.flip * float(sim.lateral[k]),
                        ch.t0 + float(sim.start[k] + sim.duration[k]), v0, previous)
 
+
+
+# -- the jobs of the worker threads (in the compute child, or in-process) -----------------
+Emit = Callable[[str, Any], None]
+
+
+def _solve_orbit(p: Params, last: PeriodicOrbit | None) -> PeriodicOrbit:
+    """``periodic_orbit`` warm-started from the last orbit (a slider moves a little at a
+    time: Newton converges in a few iterations where the 3D LIP guess may need the slow
+    continuation), falling back to the library's own strategy."""
+    if last is not None and p.a != 0.0 and last.a != 0.0:
+        new = lip_periodic_velocities(p.T, p.z0)
+        old = lip_periodic_velocities(last.T, last.z0)
+        guess = (last.D_X, last.D_Y, last.Xdot0 + float(new[0] - old[0]),
+                 last.Ydot0 + float(new[1] - old[1]))
+        try:
+            return periodic_orbit(p.C, p.T, p.a, p.z0, guess=guess)
+        except GaitError:
+            pass
+    return periodic_orbit(p.C, p.T, p.a, p.z0)
+
+
+def _analyse(p: Params, orbit: PeriodicOrbit, v0: tuple[float, float, float]) -> Analysis:
+    """Eigenvalues and the plots of ``PLOT_STEPS`` steps from a chunk's start."""
+    try:
+        eig: ReturnMapEigenvalues | None = return_map_eigenvalues(orbit)
+    except ThreeLPError:
+        eig = None
+    sim = simulate(orbit, v0, steps=PLOT_STEPS, S=p.S, D=p.D)
+    an = Analysis(p, orbit, eig, sim, message=_summary(orbit, eig, sim))
+    an.images["top"] = _top_view(sim)
+    an.images["section"] = _section(sim)
+    an.images["eig"] = _eig_image(orbit, eig)
+    an.per_step = _per_step(sim)
+    return an
+
+
+def _job_params(emit: Emit, cancelled: Callable[[], bool], p: Params,
+                at: tuple[Chunk, int] | None, com_world: FloatArray | None, now: float,
+                last: PeriodicOrbit | None) -> PeriodicOrbit | None:
+    """A new parameter set: the orbit, a chunk on it from the support change ``at`` (CoM
+    position continuous, the velocity the new orbit's; ``at`` None: from ``com_world`` at
+    time ``now``), then eigenvalues and plots. Returns the orbit (the next warm start)."""
+    try:
+        orbit = _solve_orbit(p, last)
+    except ThreeLPError as e:
+        emit("message", f"**no periodic orbit:** {e}")
+        return None
+    sim = simulate(orbit, (0.0, 0.0), steps=FIRST_STEPS, S=p.S, D=p.D)
+    if at is None:
+        com = np.zeros(3) if com_world is None else com_world
+        base = com[:2] - np.array([p.S * orbit.X0, p.D * orbit.Y0])
+        chunk = _make_chunk(sim, base, 1.0, now)
+    else:
+        old, k = at
+        o = old.sim
+        end = o.paths[k].at(o.duration[k])
+        com = old.world(k, np.array([[o.S * end.X[0], o.D * end.Y[0], end.z[0]]]))[0]
+        flip = -old.flip * float(o.lateral[k])  # the next stance frame's lateral sign
+        base = com[:2] - np.array([p.S * orbit.X0, flip * p.D * orbit.Y0])
+        previous = old.base + np.array([o.footholds[k, 0], old.flip * o.footholds[k, 1]])
+        chunk = _make_chunk(sim, base, flip, old.t0 + float(o.start[k] + o.duration[k]),
+                            previous=previous)
+    emit("chunk", chunk)
+    _job_extend(emit, cancelled, chunk)  # a long runway before the slower analysis
+    emit("analysis", _analyse(p, orbit, chunk.v0))
+    return orbit
+
+
+def _job_push(emit: Emit, cancelled: Callable[[], bool], p: Params, dv: tuple[float, float],
+              at: tuple[Chunk, int] | None) -> None:
+    """A push ``dv`` [1/s] at the support change ``at``: the new chunk, then the plots."""
+    old, k = at if at is not None else (None, -1)
+    chunk = None if old is None else _continue_chunk(old, k, dv, steps=FIRST_STEPS)
+    if chunk is None:
+        emit("done", None)  # nothing to push (fallen, restarting)
+        return
+    emit("chunk", chunk)
+    _job_extend(emit, cancelled, chunk)
+    emit("analysis", _analyse(p, chunk.sim.orbit, chunk.v0))
+
+
+def _job_extend(emit: Emit, cancelled: Callable[[], bool], ch: Chunk) -> None:
+    """The chunk after ``ch`` (``CHUNK_STEPS`` steps from its last pre-impact state)."""
+    nxt = _continue_chunk(ch, ch.sim.steps - 1, (0.0, 0.0))
+    if nxt is not None:
+        nxt.extends = ch.uid
+        emit("extension", (ch.uid, nxt))
+
+
+def _job_eig3lp(emit: Emit, cancelled: Callable[[], bool], ev: NDArray[np.complex128]
+                ) -> None:
+    emit("eig3lp", _eig3lp_image(ev))
+
+
+def _job_map(emit: Emit, cancelled: Callable[[], bool], p: Params, n: int, by_T: bool
+             ) -> tuple[StabilityMap | None, np.ndarray, str]:
+    """A stability map of ``n`` x ``n`` points with progress (percent) emitted per row."""
+    Cs = np.linspace(0.9, 2.5, n)
+    t0 = time.perf_counter()
+
+    def progress(done: int, total: int) -> bool:
+        emit("progress", 100.0 * done / total)
+        return not cancelled()
+
+    try:
+        if by_T:
+            res = stability_map(Cs, T=np.linspace(0.4, 1.0, n), a=p.a, z0=p.z0,
+                                progress=progress)
+        else:
+            res = stability_map(Cs, T=p.T, a=np.linspace(0.0, 0.05, n), z0=p.z0,
+                                progress=progress)
+    except (ThreeLPError, ValueError, FloatingPointError) as e:
+        return None, _blank(f"stability map failed: {e}"), f"failed: {e}"
+    img = _map_image(res, (p.C, p.T) if by_T else (p.C, p.a))
+    status = (f"{'done' if res.complete else 'cancelled'} in "
+              f"{time.perf_counter() - t0:.1f} s; stable points: "
+              f"{int(res.stable.sum())} / {int(res.exists.sum())} with an orbit")
+    return res, img, status
+
+
+JOBS: dict[str, Callable[..., Any]] = {"params": _job_params, "push": _job_push,
+                                       "extend": _job_extend, "eig3lp": _job_eig3lp,
+                                       "map": _job_map}
+
+
+# -- the compute child ---------------------------------------------------------------------
+class ComputeChildError(RuntimeError):
+    """The compute child exited or sent something unreadable."""
+
+
+class _Compute:
+    """Runs ``JOBS`` in a child Python process, so that the orbits, simulations, maps and
+    matplotlib rendering do not hold the GIL the app's display loop needs (in one process
+    they made frames of 20-70 ms during slider drags and maps); in this process instead if
+    ``USE_CHILD_PROCESS`` is false or the child cannot be used (did not start, died).
+
+    Protocol (pickles over the child's stdin/stdout): requests ``(seq, job, args)`` and
+    ``("cancel", seq)``; replies ``("emit", seq, kind, value)``, ``("result", seq, value)``,
+    ``("error", seq, text)``; ``("ready",)`` once at start.
+    """
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self._proc: subprocess.Popen[bytes] | None = None
+        self._failed = not USE_CHILD_PROCESS
+        self._closed = False
+        self._seq = 0
+        self._running: int | None = None
+        self._wlock = threading.Lock()
+
+    @property
+    def in_child(self) -> bool:
+        """Jobs run in the child process (False: in this process)."""
+        return not self._failed
+
+    def _start(self) -> bool:
+        if self._failed or self._closed:
+            return False
+        if self._proc is not None:
+            if self._proc.poll() is None:
+                return True
+            self._fail()  # it died between jobs
+            return False
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
+        try:
+            self._proc = subprocess.Popen(
+                [sys.executable, "-c", "from app.panels.vlip import serve_child; serve_child()"],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+            assert self._proc.stdout is not None
+            if os.name == "posix":
+                import select
+
+                ready, _, _ = select.select([self._proc.stdout], [], [], CHILD_START_TIMEOUT)
+                if not ready:
+                    raise ComputeChildError("the compute child did not start in time")
+            if pickle.load(self._proc.stdout) != ("ready",):
+                raise ComputeChildError("the compute child did not say ready")
+        except (OSError, EOFError, pickle.UnpicklingError, ComputeChildError):
+            self._fail()
+            return False
+        return True
+
+    def _fail(self) -> None:
+        self._failed = True
+        if self._proc is not None:
+            self._proc.kill()
+            self._proc.wait(timeout=5.0)
+
+    def call(self, job: str, args: tuple[Any, ...], emit: Emit,
+             cancel: threading.Event | None = None) -> Any:
+        """Run ``JOBS[job](emit, cancelled, *args)`` and return its result (blocking)."""
+        if self._closed:
+            raise RuntimeError("the panel is closed")
+        if self._start():
+            try:
+                return self._call_child(job, args, emit, cancel)
+            except ComputeChildError:
+                if self._closed:
+                    raise
+                self._fail()  # and run it here
+        flag = cancel if cancel is not None else threading.Event()
+        return JOBS[job](emit, flag.is_set, *args)
+
+    def _call_child(self, job: str, args: tuple[Any, ...], emit: Emit,
+                    cancel: threading.Event | None) -> Any:
+        proc = self._proc
+        assert proc is not None and proc.stdin is not None and proc.stdout is not None
+        self._seq += 1
+        seq = self._seq
+        try:
+            with self._wlock:
+                pickle.dump((seq, job, args), proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+                proc.stdin.flush()
+                self._running = seq
+            if cancel is not None and cancel.is_set():
+                self.cancel()
+            while True:
+                msg = pickle.load(proc.stdout)
+                if msg[1] != seq:
+                    continue
+                if msg[0] == "emit":
+                    emit(msg[2], msg[3])
+                elif msg[0] == "result":
+                    return msg[2]
+                else:
+                    raise RuntimeError(msg[2])
+        except (OSError, EOFError, pickle.UnpicklingError, ValueError) as e:
+            raise ComputeChildError(f"the compute child died: {e}") from e
+        finally:
+            self._running = None
+
+    def cancel(self) -> None:
+        """Ask the job running in the child to stop (its ``cancelled()`` turns true)."""
+        proc, seq = self._proc, self._running
+        if proc is None or seq is None or proc.stdin is None:
+            return
+        with self._wlock:
+            try:
+                pickle.dump(("cancel", seq), proc.stdin)
+                proc.stdin.flush()
+            except (OSError, ValueError):
+                pass
+
+    def close(self) -> None:
+        self._closed = True
+        proc = self._proc
+        if proc is None:
+            return
+        try:
+            if proc.stdin is not None:
+                proc.stdin.close()
+            proc.wait(timeout=2.0)
+        except (OSError, subprocess.TimeoutExpired):
+            proc.kill()
+            proc.wait(timeout=5.0)
+
+
+def serve_child() -> None:
+    """The compute child's main loop (see ``_Compute``)."""
+    out = sys.stdout.buffer
+    sys.stdout = sys.stderr  # nothing else may write into the message pipe
+    inp = sys.stdin.buffer
+    requests: queue.Queue[tuple[int, str, tuple[Any, ...]] | None] = queue.Queue()
+    cancelled: set[int] = set()
+    lock = threading.Lock()
+
+    def send(msg: tuple[Any, ...]) -> None:
+        with lock:
+            pickle.dump(msg, out, protocol=pickle.HIGHEST_PROTOCOL)
+            out.flush()
+
+    def read() -> None:
+        while True:
+            try:
+                msg = pickle.load(inp)
+            except (EOFError, OSError, pickle.UnpicklingError):
+                requests.put(None)
+                return
+            if msg[0] == "cancel":
+                cancelled.add(int(msg[1]))
+            else:
+                requests.put(msg)
+
+    threading.Thread(target=read, daemon=True).start()
+    send(("ready",))
+    while (req := requests.get()) is not None:
+        seq, job, args = req
+
+        def emit(kind: str, value: Any, seq: int = seq) -> None:
+            send(("emit", seq, kind, value))
+
+        try:
+            value = JOBS[job](emit, lambda seq=seq: seq in cancelled, *args)
+            send(("result", seq, value))
+        except Exception as e:
+            send(("error", seq, f"{type(e).__name__}: {e}"))
 
 
 # -- plots -------------------------------------------------------------------------------

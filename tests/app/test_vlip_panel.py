@@ -41,14 +41,16 @@ def panel(server: viser.ViserServer) -> Iterator[VlipPanel]:
     p.close()
 
 
-def pump(p: VlipPanel, until: Callable[[], bool], timeout: float = 20.0, dt: float = FRAME
-         ) -> None:
-    """Call ``update`` like a display loop until ``until()`` holds (or fail after timeout)."""
-    t0 = time.monotonic()
+def pump(p: VlipPanel, until: Callable[[], bool], timeout: float = 30.0) -> None:
+    """Call ``update`` like a display loop (``dt`` = the wall time since the last call)
+    until ``until()`` holds (or fail after ``timeout`` [s])."""
+    t0 = last = time.monotonic()
     while not until():
-        if time.monotonic() - t0 > timeout:
+        now = time.monotonic()
+        if now - t0 > timeout:
             raise AssertionError("condition not reached in time")
-        p.update(dt)
+        p.update(now - last)
+        last = now
         time.sleep(0.002)
 
 
@@ -135,8 +137,10 @@ def test_controls_change_the_orbit_and_plots(panel: VlipPanel):
     assert f"{abs(float(lambda_L(1.3, 0.6, 0.7))):.4f}" in panel.gui_info.content
     assert "1.0000" in panel.gui_info.content
     assert not np.array_equal(before, panel.gui_eig.image)
-    # the walker uses the new step length
-    assert panel._chunk.sim.S == 0.4
+    # the walker takes the new orbit and step length at its next support change
+    assert panel._next_chunk is not None or panel._chunk.sim.S == 0.4
+    pump(panel, lambda: panel._chunk.sim.S == 0.4, timeout=5)
+    assert panel._chunk.sim.orbit is an.orbit or panel._chunk.sim.orbit.C == 1.3
     frames(panel, 60)
     assert_shown_finite(panel)
 
@@ -154,8 +158,10 @@ def test_corner_of_the_control_ranges_walks_without_nan(panel: VlipPanel):
     # the panel's warm-started Newton finds the library's orbit
     ref = periodic_orbit(2.5, 0.4, 0.05, 1.2)
     assert abs(o.Xdot0 - ref.Xdot0) < 1e-9 and abs(o.D_Y - ref.D_Y) < 1e-9
+    pump(panel, lambda: panel._chunk.sim.orbit.C == 2.5, timeout=10)
     frames(panel, 60)
-    assert panel._chunk.sim.orbit is o
+    w = panel._chunk.sim.orbit
+    assert (w.C, w.T, w.a, w.z0, w.Xdot0) == (o.C, o.T, o.a, o.z0, o.Xdot0)
     assert_shown_finite(panel)
 
 
@@ -169,9 +175,10 @@ def test_missing_orbit_is_reported_and_the_walker_keeps_walking(panel: VlipPanel
     panel._jobs.put(("params", panel._gen, (Params(C=1.1, a=0.1, T=0.1), None)))
     pump(panel, lambda: "no periodic orbit" in panel.gui_info.content)
     assert "support-foot shift" in panel.gui_info.content
-    t0 = panel._time
+    t0, x0 = panel._time, np.asarray(panel._com.position)[0]
     frames(panel, 30)
-    assert panel._chunk is chunk and panel._time > t0
+    assert panel._chunk.sim.orbit.C == chunk.sim.orbit.C == 1.1  # the old orbit walks on
+    assert panel._time > t0 and np.asarray(panel._com.position)[0] > x0
     assert_shown_finite(panel)
 
 
@@ -244,7 +251,7 @@ def test_walker_is_continuous_across_pushes_and_chunk_boundaries(panel: VlipPane
         if i == 100 and not pushed:
             panel.perturb((0.1, 0.05))
             pushed = True
-        time.sleep(0.004)
+        time.sleep(0.0125)  # 4 x real time
     assert len(chunks) >= 3  # the first, the pushed one, and an extension
     c = np.array(coms)
     jumps = np.linalg.norm(np.diff(c, axis=0), axis=1)
@@ -402,3 +409,51 @@ def test_3lp_poincare_view_of_a_real_walker_after_a_push(panel: VlipPanel):
     n = np.linalg.norm(E, axis=1)
     assert n.max() > 1e-3 and n[-1] < 0.1 * n.max()
     assert_shown_finite(panel)
+
+
+def test_heavy_jobs_run_in_a_child_process_that_close_ends(server: viser.ViserServer):
+    import os
+
+    p = VlipPanel(server, server.gui.add_tab_group().add_tab("VLIP child"))
+    pump(p, lambda: walker_ready(p))
+    proc = p._compute._proc
+    assert p._compute.in_child and proc is not None and proc.pid != os.getpid()
+    assert proc.poll() is None
+    p.gui_map_n.value = 4
+    assert p.start_stability_map()
+    pump(p, lambda: not p.map_running and p.stability is not None, timeout=60)
+    assert p._map_compute.in_child and p.stability.complete
+    p.close()
+    assert proc.poll() is not None and p._map_compute._proc.poll() is not None
+
+
+def test_a_dead_child_falls_back_to_this_process(panel: VlipPanel):
+    pump(panel, lambda: walker_ready(panel))
+    panel._compute._proc.kill()
+    panel._compute._proc.wait()
+    panel.gui_C.value = 1.4
+    pump(panel, lambda: panel._analysis.params.C == 1.4)
+    assert not panel._compute.in_child
+    assert panel._analysis.orbit.C == 1.4
+    pump(panel, lambda: panel._chunk.sim.orbit.C == 1.4, timeout=10)
+    assert_shown_finite(panel)
+
+
+def test_without_a_child_process(server: viser.ViserServer, monkeypatch: pytest.MonkeyPatch):
+    import app.panels.vlip as vlip_panel
+
+    monkeypatch.setattr(vlip_panel, "USE_CHILD_PROCESS", False)
+    p = VlipPanel(server, server.gui.add_tab_group().add_tab("VLIP no child"))
+    try:
+        pump(p, lambda: walker_ready(p))
+        assert not p._compute.in_child and p._compute._proc is None
+        p.perturb((0.05, 0.0))
+        chunk = p._chunk
+        pump(p, lambda: p._chunk is not chunk and p._chunk.v0[0] != 0.0)
+        p.gui_map_n.value = 4
+        assert p.start_stability_map()
+        pump(p, lambda: not p.map_running and p.stability is not None, timeout=60)
+        assert p.stability.complete and p._map_compute._proc is None
+        assert_shown_finite(p)
+    finally:
+        p.close()
