@@ -162,5 +162,34 @@ def panel_benchmarks(h: Harness) -> None:
         h.record("VlipPanel.update, steady walking (median)", t_update, target=frame / 4,
                  baseline_name="60 fps frame", baseline_seconds=frame)
         panel.close()
+        # a slider drag: a new C every 0.1 s for 4 s at 60 fps, jobs in the compute child
+        # process vs in worker threads of this process (GIL contention with the loop)
+        import app.panels.vlip as vlip_panel
+
+        p99 = {}
+        for child in (True, False):
+            vlip_panel.USE_CHILD_PROCESS = child
+            panel = VlipPanel(server, server.gui.add_tab_group().add_tab(f"drag {child}"))
+            t0 = time.perf_counter()
+            while (panel._analysis is None or panel._pending_images) and \
+                    time.perf_counter() - t0 < 30:
+                panel.update(frame)
+                time.sleep(0.005)
+            ts, i, t0 = [], 0, time.perf_counter()
+            while time.perf_counter() - t0 < 4.0:
+                if i % 6 == 0:
+                    panel.gui_C.value = round(1.1 + 0.01 * (i // 6), 2)
+                a = time.perf_counter()
+                panel.update(frame)
+                ts.append(time.perf_counter() - a)
+                time.sleep(max(0.0, frame - (time.perf_counter() - a)))
+                i += 1
+            panel.close()
+            p99[child] = (float(np.percentile(ts, 99)), len(ts))
+        vlip_panel.USE_CHILD_PROCESS = True
+        h.record("VlipPanel.update p99 while C is dragged (child process)", p99[True][0],
+                 target=2 * frame, baseline_name="in-process worker threads",
+                 baseline_seconds=p99[False][0],
+                 note=f"{p99[True][1]} vs {p99[False][1]} frames shown in 4 s (240 at 60 fps)")
     finally:
         server.stop()
