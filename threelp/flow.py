@@ -38,7 +38,7 @@ _DYN = {"ss": (0, 1, 2, 3), "ds": (2, 3)}
 _FIXED = {"ss": (4, 5), "ds": (0, 1, 4, 5)}
 
 
-class ModelError(ThreeLPError):
+class ModelError(ThreeLPError, ValueError):
     """The phase equations do not have the structure the closed form needs."""
 
 

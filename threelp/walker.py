@@ -28,7 +28,7 @@ import numpy as np
 
 from threelp.body import Body
 from threelp.control import TimeProjection, mirror_Q, mirror_R
-from threelp.errors import FallError, GaitError, ParameterError, check_range
+from threelp.errors import FallError, ParameterError, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT, Gait, periodic_gait
 from threelp.model import Model
 from threelp.symmetry import T
@@ -418,17 +418,24 @@ class Walker:
             self.transition_warning = None
             return
         step = _step_toward(cur, tgt)
+        warning = "spreading the change over strides"
         try:
             gait = step.gait()
             ctrl = TimeProjection.design(gait, step.input_cost)
-        except GaitError as err:  # an intermediate gait is infeasible: jump to the target
-            self.transition_warning = f"transition too fast: {err}"
+        except ValueError as err:  # an intermediate gait is infeasible: jump to the target
+            warning = f"transition too fast, jumped to the target: {err}"
             step = tgt
-            gait = step.gait()
-            ctrl = TimeProjection.design(gait, step.input_cost)
+            try:
+                gait = step.gait()
+                ctrl = TimeProjection.design(gait, step.input_cost)
+            except ValueError as err2:  # cannot happen for a target set() accepted
+                self._target = cur
+                self.transition_warning = f"change abandoned: {err2}"
+                return
         self._params = step
         self._install(gait, ctrl)
-        self.transition_warning = None if step == tgt else "spreading the change over strides"
+        self.transition_warning = warning if step != tgt or warning.startswith("transition") \
+            else None
 
 
 def _approach(a: float, b: float, limit: float) -> float:
