@@ -1136,6 +1136,7 @@ def _per_step(sim: Simulation) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 def _eig_image(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> np.ndarray:
     fig, ax = _figure((330, 330))
+    fig.subplots_adjust(left=0.17, right=0.92)
     th = np.linspace(0, 2 * np.pi, 200)
     ax.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
     ax.axhline(0, color="0.8", lw=0.5)
@@ -1163,6 +1164,7 @@ def _eig_image(orbit: PeriodicOrbit, eig: ReturnMapEigenvalues | None) -> np.nda
 
 def _eig3lp_image(ev: NDArray[np.complex128]) -> np.ndarray:
     fig, ax = _figure((330, 330))
+    fig.subplots_adjust(left=0.17, right=0.92)
     th = np.linspace(0, 2 * np.pi, 200)
     ax.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
     ax.axhline(0, color="0.8", lw=0.5)
