@@ -176,3 +176,31 @@ def test_glb_export(app, tmp_path):
 
 def test_side_panels_are_wired(app):
     assert set(app.panels) == {"vlip", "analysis"}
+
+
+def test_every_client_gets_the_same_walk(app):
+    """Two websocket clients (viser's protocol) both receive the scene stream."""
+    import asyncio
+
+    import viser
+    import websockets
+
+    async def listen(counts: list, i: int, seconds: float) -> None:
+        async with websockets.connect(f"ws://127.0.0.1:{app.port}", max_size=None,
+                                      subprotocols=[f"viser-v{viser.__version__}"]) as ws:
+            t_end = asyncio.get_running_loop().time() + seconds
+            while asyncio.get_running_loop().time() < t_end:
+                try:
+                    msg = await asyncio.wait_for(ws.recv(), timeout=0.5)
+                    counts[i] += len(msg)
+                except asyncio.TimeoutError:
+                    pass
+
+    async def main() -> list:
+        counts = [0, 0]
+        await asyncio.gather(listen(counts, 0, 3.0), listen(counts, 1, 3.0))
+        return counts
+
+    counts = asyncio.run(main())
+    assert min(counts) > 10_000  # initial scene (meshes) plus a stream of frames
+    assert not app.errors
