@@ -8,7 +8,8 @@ exists, else a list of ``Walker`` behind the same interface (``advance``, ``snap
 in each walker's local frame, ``fallen``, ``reset``).  ``CrowdView`` draws every
 walker's bones as instances of one capsule-like mesh (``add_batched_meshes_simple``, one
 instance per bone, per-axis scales), positions wrapped into a ``WRAP`` m box around the
-main walker so the crowd stays in view.
+main walker so the crowd stays in view.  On a slope the crowd's node is tilted with the
+ground (the crowd walks with flat-ground dynamics: a picture, not a simulation of it).
 """
 
 from __future__ import annotations
@@ -213,16 +214,24 @@ class CrowdView:
             "/world/crowd", v, f, batched_wxyzs=np.tile([1.0, 0, 0, 0], (k, 1)),
             batched_positions=np.zeros((k, 3)), batched_scales=np.ones((k, 3)),
             batched_colors=colors.astype(np.uint8), lod="off", cast_shadow=False)
+        self._slope = 0.0
 
     def advance(self, dt: float) -> None:
+        """All crowd walkers ``dt`` [s] further (fallen ones reset)."""
         self.batch.advance(dt)
         fallen = np.asarray(self.batch.fallen)
         if fallen.any() and hasattr(self.batch, "reset"):
             for i in np.flatnonzero(fallen):
                 self.batch.reset(int(i))
 
-    def draw(self, center: np.ndarray) -> None:
-        """Update instance transforms; ``center`` (3,) is the main walker's pelvis."""
+    def draw(self, center: np.ndarray, slope: float = 0.0) -> None:
+        """Update instance transforms.  ``center`` (2 or 3,) is the main walker's pelvis in
+        its slope frame; the crowd (flat-ground walkers) is drawn in the same tilted plane
+        (its node is turned by ``slope`` [rad] about the world origin, like the ground)."""
+        if slope != self._slope:
+            self.handle.wxyz = np.array([math.cos(-slope / 2), 0.0, math.sin(-slope / 2), 0.0])
+            self._slope = slope
+        center = np.asarray(center, dtype=float)
         b = self.batch
         if all(hasattr(b, k) for k in ("q", "d", "t")):  # WalkerBatch: its arrays directly
             pos = bones_of(np.asarray(b.q), np.asarray(b.d), np.asarray(b.t), self.t_ds,

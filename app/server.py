@@ -244,8 +244,7 @@ class App:
                     self.crowd.advance(min(self._crowd_dt, 0.1))
                 self._crowd_dt = 0.0
                 s = frame.snapshot
-                pelvis = slope_to_world(s.slope) @ np.array([s.q[2], s.q[3], s.body.h1])
-                self.crowd.draw(pelvis)
+                self.crowd.draw(np.array([s.q[2], s.q[3]]), s.slope)
 
     def _run(self) -> None:
         period = 1.0 / self.fps

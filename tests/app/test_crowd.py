@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from app.crowd import CROWD_BONES, _dims, bones, crowd_parameters, make_batch
 from app.skeleton import stick_pose
@@ -78,7 +79,8 @@ def test_crowd_view_with_the_batch_matches_the_snapshots():
             fast = bones_of(np.asarray(b.q), np.asarray(b.d), np.asarray(b.t), view.t_ds,
                             view.t_ss, view.slope, view.torso, view.dims)
             np.testing.assert_allclose(fast, ref, atol=1e-12)
-        view.draw(np.zeros(3))
+        view.draw(np.zeros(2), 0.1)
+        assert view.handle.wxyz[2] == pytest.approx(np.sin(-0.05))  # tilted like the ground
         pos = np.asarray(view.handle.batched_positions)
         assert pos.shape == (6 * len(CROWD_BONES), 3) and np.all(np.isfinite(pos))
         view.remove()
