@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -52,6 +52,21 @@ class Frame:
     push: np.ndarray  # (2,) force acting [N] (slope frame x, y)
     fallen: bool = False  # a fall happened (and was reset) during this step
     new_footprint: np.ndarray | None = None  # (3,) world position of a new stance foot
+    _wrenches: dict | None = field(default=None, repr=False)
+
+    def wrenches(self) -> dict | None:
+        """``threelp.wrenches.snapshot_wrenches`` of the snapshot (world-frame GRFs, CoPs,
+        torques), computed once on first use; ``None`` if it cannot be computed."""
+        if self._wrenches is None:
+            try:
+                from threelp.wrenches import snapshot_wrenches
+
+                w = snapshot_wrenches(self.snapshot)
+                ok = all(np.all(np.isfinite(v)) for v in w.values())
+                self._wrenches = w if ok else {}
+            except Exception:  # the overlay and plots fall back to estimates
+                self._wrenches = {}
+        return self._wrenches or None
 
 
 def _differs(a: GaitParameters, b: GaitParameters) -> dict[str, object]:

@@ -1,7 +1,8 @@
-"""Live plots (viser uPlot): sagittal joint angles, hip and ankle torques, CoM velocity.
+"""Live plots (viser uPlot): sagittal joint angles, hip and ankle torques, CoM velocity,
+ground reaction forces (``threelp.wrenches``).
 
 ``History`` is a fixed-size ring of samples (no viser: testable alone), fed every frame
-with ``History.add(frame)``; ``LivePlots`` owns three uPlot charts and re-sends the last
+with ``History.add(frame)``; ``LivePlots`` owns four uPlot charts and re-sends the last
 ``WINDOW`` seconds at ``PLOT_RATE`` Hz (not every frame: the charts are cheap to draw but
 every update is a websocket message).
 
@@ -16,7 +17,7 @@ import time
 
 import numpy as np
 
-__all__ = ["ANGLE_NAMES", "TORQUE_NAMES", "History", "LivePlots", "joint_angles"]
+__all__ = ["ANGLE_NAMES", "GRF_NAMES", "TORQUE_NAMES", "History", "LivePlots", "joint_angles"]
 
 WINDOW = 4.0  # [s] of walker time shown
 PLOT_RATE = 10.0  # [Hz]
@@ -25,6 +26,7 @@ SAMPLES = 240
 ANGLE_NAMES = ("hip_flexion_left", "hip_flexion_right", "knee_flexion_left",
                "knee_flexion_right", "ankle_dorsiflexion_left", "ankle_dorsiflexion_right")
 TORQUE_NAMES = ("hip sagittal", "hip lateral", "ankle sagittal", "ankle lateral")
+GRF_NAMES = ("stance Fx", "stance Fy", "stance Fz", "trailing Fz")
 COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 
 
@@ -57,7 +59,8 @@ class History:
     def __init__(self, samples: int = SAMPLES, window: float = WINDOW) -> None:
         self.n = samples
         self.dt = window / samples
-        self.data = np.zeros((1 + len(ANGLE_NAMES) + len(TORQUE_NAMES) + 2, samples))
+        self.data = np.zeros((1 + len(ANGLE_NAMES) + len(TORQUE_NAMES) + 2 + len(GRF_NAMES),
+                              samples))
         self.count = 0
         self._last_t = -math.inf
 
@@ -70,14 +73,16 @@ class History:
         s = frame.snapshot
         if s.time < self._last_t:  # walker replaced or reset: time went back
             self.clear()
-        if s.time - self._last_t < self.dt:
+        if s.time - self._last_t < self.dt - 1e-9:
             return False
         self._last_t = s.time
         ang = joint_angles(frame.pose) if frame.pose is not None else {}
+        w = frame.wrenches() if hasattr(frame, "wrenches") else None
+        grf = ([*w["grf_stance"], w["grf_swing"][2]] if w is not None else [0.0] * 4)
         row = [s.time, *(ang.get(k, 0.0) for k in ANGLE_NAMES),
                float(s.hip_torque[0]), float(s.hip_torque[1]),
                float(s.ankle_torque[0]), float(s.ankle_torque[1]),
-               *frame.readouts.com_velocity]
+               *frame.readouts.com_velocity, *grf]
         col = np.nan_to_num(np.asarray(row, dtype=float), nan=0.0, posinf=0.0, neginf=0.0)
         self.data = np.roll(self.data, -1, axis=1)
         self.data[:, -1] = col
@@ -85,7 +90,8 @@ class History:
         return True
 
     def view(self) -> np.ndarray:
-        """The recorded samples, oldest first (rows: t, angles, torques, CoM velocity)."""
+        """The recorded samples, oldest first (rows: t, angles, torques, CoM velocity,
+        ground reactions)."""
         return self.data[:, self.n - max(self.count, 2):]
 
 
@@ -115,6 +121,9 @@ class LivePlots:
         self.velocity = server.gui.add_uplot(
             (x, x, x), series(("CoM vx", "CoM vy")), title="CoM velocity [m/s]",
             scales={"x": uplot.Scale(time=False, auto=True)}, legend=legend, aspect=1.6)
+        self.forces = server.gui.add_uplot(
+            (x, *([x] * len(GRF_NAMES))), series(GRF_NAMES), title="Ground reaction [N]",
+            scales={"x": uplot.Scale(time=False, auto=True)}, legend=legend, aspect=1.6)
 
     def update(self, frame) -> None:
         self.history.add(frame)
@@ -127,4 +136,5 @@ class LivePlots:
         t = d[0]
         self.angles.data = (t, *d[1:1 + na])
         self.torques.data = (t, *d[1 + na:1 + na + nt])
-        self.velocity.data = (t, *d[1 + na + nt:])
+        self.velocity.data = (t, *d[1 + na + nt:3 + na + nt])
+        self.forces.data = (t, *d[3 + na + nt:])

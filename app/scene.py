@@ -9,8 +9,8 @@ near the origin):
 - ``/world/walker/<segment>``: ``character.segment_meshes(body)`` meshes (or, without the
   character package, ``/world/walker/bones`` line segments and ``/world/walker/joints``);
 - ``/world/overlay``: the three pendulums (stance leg, swing leg, torso), CoP points and
-  ground-reaction arrows (from each loaded foot's CoP toward the CoM, length 0.5 m x its
-  share of the load);
+  ground-reaction arrows (``threelp.wrenches.snapshot_wrenches``, 1 m per body weight,
+  from each foot's CoP; if unavailable an estimate from the CoP toward the CoM);
 - ``/world/push``: an arrow on the torso while a push acts (0.5 m per 10 % of weight);
 - ``/world/footprints``: the last ``FOOTPRINTS`` stance-foot positions.
 """
@@ -181,7 +181,7 @@ class Scene:
             _set(self.ground, "position",
                  R @ np.array([along, math.floor(float(s.q[3])), 0.0]))
             self._update_walker(pose)
-            self._update_overlay(s, R)
+            self._update_overlay(s, R, frame)
             self._update_push(s, R, pelvis)
             if (frame.new_footprint is not None and frame.snapshot.stride > 0
                     and self.footprints_on):
@@ -204,7 +204,7 @@ class Scene:
             self.bones.points = pts
         self.joints.points = np.array(list(j.values()), dtype=np.float32)
 
-    def _update_overlay(self, s: Snapshot, R: np.ndarray) -> None:
+    def _update_overlay(self, s: Snapshot, R: np.ndarray, frame=None) -> None:
         for h in (self.legs, self.cop, self.grf):
             _set(h, "visible", bool(self.overlay))
         now = s.time  # walker time: offline recordings get the same rate as the live view
@@ -222,6 +222,15 @@ class Scene:
         swing = np.array([q[0], q[1], 0.0])
         pts = np.array([[stance, pelvis], [swing, pelvis], [pelvis, torso]]) @ R.T
         self.legs.points = pts.astype(np.float32)
+        w = frame.wrenches() if frame is not None else None
+        if w is not None:  # the model's ground reactions: 1 m per body weight
+            weight = b.mass * 9.81
+            cops = np.array([w["cop_stance"], w["cop_swing"]])
+            self.cop.points = cops.astype(np.float32)
+            arrows = [[c, c + F / weight] for c, F in ((cops[0], w["grf_stance"]),
+                                                       (cops[1], w["grf_swing"]))]
+            self.grf.points = np.array(arrows, dtype=np.float32)
+            return
         cop3 = np.array([s.cop_stance[0], s.cop_stance[1], 0.0])
         cop2 = np.array([s.cop_swing[0], s.cop_swing[1], 0.0])
         self.cop.points = (np.array([cop3, cop2]) @ R.T).astype(np.float32)
