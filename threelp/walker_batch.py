@@ -160,6 +160,15 @@ class WalkerBatch:
             self.t[done] -= self._T[done]
         self._update()
 
+    def reset(self, i: int) -> None:
+        """Walker ``i`` back to the start of a right-stance stride where it stands."""
+        if not 0 <= i < self.n:
+            raise ParameterError("i", i, 0, self.n - 1, "walker", "a walker index")
+        self.t[i] = 0.0
+        self.d[i] = 1
+        self.fallen[i] = False
+        self._update()
+
     def _update(self) -> None:
         """Orbit states ``q`` (n, 12) in each walker's frame (stance foot at ``foot``)."""
         ss = self.t >= self._t_ds

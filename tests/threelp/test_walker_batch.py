@@ -59,3 +59,14 @@ def test_bad_batches_are_refused() -> None:
         WalkerBatch(PARAMS[:2], origins=np.zeros((3, 2)))
     with pytest.raises(ParameterError, match="phases"):
         WalkerBatch(PARAMS[:1], phases=np.array([1.5]))
+
+
+def test_reset_puts_a_walker_at_a_stride_start_where_it_stands() -> None:
+    b = WalkerBatch(PARAMS[:2])
+    b.advance(1.3)
+    foot = b.stance_foot[1].copy()
+    b.reset(1)
+    assert b.t[1] == 0.0 and b.d[1] == 1
+    assert np.allclose(b.stance_foot[1], foot)
+    with pytest.raises(ParameterError, match="i"):
+        b.reset(5)
