@@ -114,6 +114,7 @@ class Snapshot:
     stride: int
     R: np.ndarray | None = None  # (13,) inputs acting, current frame, push included
     model: Model | None = None  # the model in effect (gravity, drag, push height)
+    offset: np.ndarray | None = None  # (3,) world = slope_to_world(slope) @ p + offset [m]
 
     @property
     def phase(self) -> str:
@@ -147,6 +148,11 @@ class Walker:
         self._install(gait, TimeProjection.design(gait, input_cost))
         self.pushes: list[Push] = []
         self.time = 0.0
+        # world = slope_to_world(slope) @ p + offset: a slope change re-anchors the slope
+        # plane at the stance foot, so nothing moves in the world when the ground tilts
+        self.offset = np.zeros(3)
+        self._torso_from = self.model.torso_angle  # drawn torso angle eases in per stride
+        self._slope_from = self.model.slope  # and so does the drawn slope
         self.reset()
         self.transition_warning: str | None = None
 
@@ -201,8 +207,28 @@ class Walker:
     def phase(self) -> str:
         return "double" if self.t < self.gait.t_ds else "single"
 
-    def _world(self, v: np.ndarray) -> np.ndarray:
-        return slope_to_world(self.model.slope) @ v
+    def _world(self, v: np.ndarray, point: bool = True) -> np.ndarray:
+        """Slope frame -> world: ``slope_to_world(slope) @ v (+ offset for points)``, with
+        the drawn (eased) slope and offset."""
+        slope, offset = self._drawn_slope()
+        w = slope_to_world(slope) @ v
+        return w + offset if point else w
+
+    def _ease(self) -> float:
+        """Smoothstep from the stride start to its middle (0 -> 1)."""
+        u = min(1.0, self.t / (0.5 * self.gait.t_stride))
+        return u * u * (3.0 - 2.0 * u)
+
+    def _drawn_slope(self) -> tuple[float, np.ndarray]:
+        """Slope [rad] and offset [m] to draw: after a slope change the body turns about
+        the stance foot from the old slope to the new over the first half of the stride
+        (the physics uses the new slope from the stride start)."""
+        new = self.model.slope
+        if self._slope_from == new:
+            return new, self.offset
+        slope = self._slope_from + (new - self._slope_from) * self._ease()
+        foot = np.array([self.q[4], self.q[5], 0.0])
+        return slope, self.offset + (slope_to_world(new) - slope_to_world(slope)) @ foot
 
     @property
     def state(self) -> WalkerState:
@@ -210,10 +236,10 @@ class Walker:
         vel_s = np.array([q[8], q[9], 0.0])
         return WalkerState(
             pelvis=self._world(np.array([q[2], q[3], H])),
-            pelvis_velocity=self._world(vel_s),
+            pelvis_velocity=self._world(vel_s, point=False),
             stance_foot=self._world(np.array([q[4], q[5], 0.0])),
             swing_foot=self._world(np.array([q[0], q[1], 0.0])),
-            swing_foot_velocity=self._world(np.array([q[6], q[7], 0.0])),
+            swing_foot_velocity=self._world(np.array([q[6], q[7], 0.0]), point=False),
             support=self.support, phase=self.phase,
             phase_time=self.t if self.t < self.gait.t_ds else self.t - self.gait.t_ds,
             stride=self.stride, time=self.time)
@@ -247,6 +273,7 @@ class Walker:
 
     def snapshot(self) -> Snapshot:
         g, m = self.gait, self.model
+        drawn_slope, drawn_offset = self._drawn_slope()
         R = self._inputs()
         N = m.normal_load
         s = max(self.t - g.t_ds, 0.0) / g.t_ss
@@ -260,10 +287,20 @@ class Walker:
             cop2 = np.zeros(2)
         # CoP offset = ankle moment / normal load: x = M_(-y) / N, y = M_x / N
         return Snapshot(q=self.q.copy(), d=self.d, stride_time=self.t, t_ds=g.t_ds,
-                        t_ss=g.t_ss, slope=m.slope, torso_angle=m.torso_angle, body=m.body,
+                        t_ss=g.t_ss, slope=drawn_slope, torso_angle=self._drawn_torso(),
+                        body=m.body,
                         cop_stance=self.q[4:6] + cop3, cop_swing=self.q[0:2] + cop2,
                         hip_torque=hip, ankle_torque=ankle, push=self.push_force(self.time),
-                        time=self.time, stride=self.stride, R=R.copy(), model=m)
+                        time=self.time, stride=self.stride, R=R.copy(), model=m,
+                        offset=drawn_offset.copy())
+
+    def _drawn_torso(self) -> float:
+        """The torso angle to draw [rad]: the model's, eased in (smoothstep) over the
+        first half of the stride after a change so the upper body never jumps."""
+        new = self.model.torso_angle
+        if self._torso_from == new:
+            return new
+        return self._torso_from + (new - self._torso_from) * self._ease()
 
     # -- actions -------------------------------------------------------------------------
     def push(self, force: tuple[float, float] | np.ndarray, duration: float,
@@ -403,7 +440,14 @@ class Walker:
         self.d = -self.d
         self.t = 0.0
         self.stride += 1
+        slope_before, torso_before = self.model.slope, self.model.torso_angle
         self._apply_changes()
+        if self.model.slope != slope_before:
+            foot = np.array([self.q[4], self.q[5], 0.0])
+            self.offset = self.offset + (slope_to_world(slope_before) - slope_to_world(
+                self.model.slope)) @ foot
+        self._torso_from = torso_before
+        self._slope_from = slope_before
         E = self.error()[[0, 1, 2, 3, 6, 7]]  # exact at the stride start (feet at rest)
         self.foot_error = E[2:4] - E[0:2]  # trailing foot X2 - X3 error
         self.errors.append(E)

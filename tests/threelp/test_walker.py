@@ -343,3 +343,34 @@ def test_hip_only_control_falls_where_ankle_control_recovers() -> None:
         _steps(w, 10)
         falls += w.fallen
     assert falls == 4
+
+
+@pytest.mark.parametrize("change", [{"slope": math.radians(10)}, {"slope": math.radians(-20)},
+                                    {"torso_angle": math.radians(40)}])
+def test_slope_and_torso_changes_never_jump_in_the_world(change: dict) -> None:
+    """The slope plane re-anchors at the stance foot and the drawn torso eases in, so the
+    world positions move by at most a walking frame plus a small tilt per stride."""
+    w = Walker.from_parameters(DEFAULT)
+    w.advance(6.0)  # far from the world origin: a tilt about it would fling the walker
+    w.set(**change)
+
+    def world(s) -> np.ndarray:  # pelvis and head top as the character draws them
+        R = np.array([[math.cos(s.slope), 0, -math.sin(s.slope)], [0, 1, 0],
+                      [math.sin(s.slope), 0, math.cos(s.slope)]])
+        pelvis = np.array([s.q[2], s.q[3], s.body.h1 * math.cos(s.slope)])
+        up = np.array([math.sin(s.torso_angle), 0.0, math.cos(s.torso_angle)])
+        return np.array([R @ pelvis + s.offset, R @ (pelvis + s.body.trunk_length * up)
+                         + s.offset])
+
+    prev = world(w.snapshot())
+    worst = 0.0
+    for _ in range(900):
+        w.advance(1 / 60)
+        now = world(w.snapshot())
+        worst = max(worst, float(np.abs(now - prev).max()))
+        prev = now
+    assert not w.fallen and w.parameters == w.target
+    assert worst < 0.05  # [m] per frame; a normal walking frame moves ~0.02 m
+    assert np.allclose(w.state.stance_foot, np.array([w.q[4], w.q[5], 0.0]) @ np.array(
+        [[math.cos(w.model.slope), 0, math.sin(w.model.slope)], [0, 1, 0],
+         [-math.sin(w.model.slope), 0, math.cos(w.model.slope)]]) + w.offset)
