@@ -153,6 +153,7 @@ class Walker:
         self.offset = np.zeros(3)
         self._torso_from = self.model.torso_angle  # drawn torso angle eases in per stride
         self._slope_from = self.model.slope  # and so does the drawn slope
+        self._pending: tuple[Gait, TimeProjection, GaitParameters] | None = None
         self.reset()
         self.transition_warning: str | None = None
 
@@ -319,6 +320,22 @@ class Walker:
         self.pushes.append(p)
         return p
 
+    def switch_gait(self, gait: Gait, input_cost: float | None = None) -> None:
+        """Walk ``gait`` (e.g. one of seed 000's scenarios) from the next stride start on,
+        from wherever the walker is: the controller carries the state over, nothing jumps.
+
+        The gains are designed now (raises ``ControlError`` / ``ParameterError`` if they
+        cannot be); later ``set(...)`` calls go back to ``periodic_gait`` gaits."""
+        cost = self._target.input_cost if input_cost is None else input_cost
+        ctrl = TimeProjection.design(gait, cost)
+        m = gait.model
+        params = GaitParameters(body=m.body, speed=gait.speed, step_frequency=1 / gait.t_stride,
+                                ds_fraction=gait.t_ds / gait.t_stride,
+                                torso_angle=m.torso_angle, slope=m.slope, drag=m.drag,
+                                gravity=m.gravity, input_cost=cost)
+        self._pending = (gait, ctrl, params)
+        self._target = params
+
     def set(self, **changes: object) -> GaitParameters:
         """Change gait / world parameters while walking (applied from the next stride).
 
@@ -457,6 +474,12 @@ class Walker:
 
     def _apply_changes(self) -> None:
         """Move the parameters in effect one rate-limited stride toward the target."""
+        pending, self._pending = self._pending, None
+        if pending is not None and pending[2] == self._target:  # switch_gait, not overridden
+            self._params = pending[2]
+            self._install(pending[0], pending[1])
+            self.transition_warning = None
+            return
         cur, tgt = self._params, self._target
         if cur == tgt:
             self.transition_warning = None

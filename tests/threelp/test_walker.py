@@ -374,3 +374,23 @@ def test_slope_and_torso_changes_never_jump_in_the_world(change: dict) -> None:
     assert np.allclose(w.state.stance_foot, np.array([w.q[4], w.q[5], 0.0]) @ np.array(
         [[math.cos(w.model.slope), 0, math.sin(w.model.slope)], [0, 1, 0],
          [-math.sin(w.model.slope), 0, math.cos(w.model.slope)]]) + w.offset)
+
+
+@pytest.mark.parametrize("name", ["pseudo_passive", "stage_walking", "lip_like"])
+def test_switch_to_a_scenario_gait_while_walking(name: str) -> None:
+    from threelp import Model, scenario
+
+    w = Walker.from_parameters(DEFAULT)
+    w.advance(1.0)
+    target = scenario(name, Model(DEFAULT.body), speed=0.7)
+    w.switch_gait(target)
+    q_before = w.q.copy()
+    w.advance(1e-3)
+    assert np.abs(w.q - q_before).max() < 0.01  # no jump: the state carries over
+    _steps(w, 15)
+    assert not w.fallen, w.fall
+    assert w.gait is target
+    assert np.abs(w.errors[-1]).max() < 1e-3  # settled on the scenario's orbit
+    w.set(speed=0.8)  # sliders go back to periodic_gait
+    _steps(w, 3)
+    assert w.gait is not target and w.parameters.speed == pytest.approx(0.8)
