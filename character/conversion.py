@@ -63,6 +63,7 @@ import numpy as np
 
 from character import leg as _leg
 from character.pelvis import COP_TRAVEL, line_height, smooth_max
+from character.smooth import smax, smin
 from character.timing import alpha, beta, delta, gamma
 from threelp.body import Body
 from threelp.errors import ParameterError
@@ -91,6 +92,12 @@ RELEASE = 0.2  # how fast released pelvis limits fade [h1 per (t / t_ss)^2]
 LANDING = 0.25  # share of single support over which the swing foot turns flat to land
 ANKLE_LIMITS = (math.radians(-35.0), math.radians(15.0))  # plantar/dorsiflexion limits of
 # the knee-target posture [rad] (a knee-toe angle within the paper's 30..170 degrees)
+LOAD_DIP = 0.014  # the landed leg's reach limit dips by this much after heel strike [h1]
+LOAD_TIME = 0.2  # ... deepest at this share of double support
+SOFT_KNEE = math.radians(8.0)  # blend of the flat-foot and heel-off stance knee [rad]
+SOFT_PSI = 0.15  # saturation width of the knee-target limits [rad]
+SOFT_PITCH = math.radians(6.0)  # blend of a toe-up target into a flat foot [rad]
+Z_SMOOTH = 0.02  # blend width of the pelvis-height limits [h1]
 REACH_MARGIN = 0.999  # a trailing toe is reached with at most this share of the reach
 
 
@@ -211,7 +218,7 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     top = ah + lm  # highest candidate: the hip right above a flat ankle
     if method == "adaptive":  # eqs. (25)-(30) around the flat ankle
         h2 = 0.5 * ARC_FOOT * G.foot  # h/2 of eq. (25)
-        Dp, Dq = h2 * max(delta(n_p), 0.0), h2 * max(delta(n_q), 0.0)
+        Dp, Dq = h2 * smax(delta(n_p), 0.0, 0.2), h2 * smax(delta(n_q), 0.0, 0.2)
         z_p = line_height(-(pbx + ankle_off), -pby, Z, tan_phi, 2 * Dp, ah, lm + 2 * Dp,
                           lm, lm + Dp)
         z_q = line_height(-(qbx + ankle_off), -qby, Z, tan_phi, 2 * Dq, ah, lm + 2 * Dq,
@@ -228,34 +235,46 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     # reach of the feet in contact: flat leading foot, trailing toe
     contact_swing = t < t_ds
     # a flat stance foot bends its knee by at most STANCE_KNEE
-    z = max(z, line_height(-(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_bend,
-                           G.flat_bend, G.flat_bend))
+    rz = Z_SMOOTH * l  # blend width of the pelvis limits
+    inv_ss = 1.0 / t_ss if t_ss > 0 else 0.0
+    tau0 = max(LOAD_TIME * t_ds, 0.02 * T)
+
+    def sigma(s: float) -> float:  # landing slack [h1] at s [s] from heel strike
+        return LOAD_DIP * ((s - tau0) ** 2 - tau0 * tau0) / (tau0 * tau0)
+
+    landing = sigma(t - T)  # >= 0: the swing foot is about to land
+    # < 0 early in stance: the landed leg keeps loading (back to 0 by 2 tau0)
+    loading = sigma(min(t, tau0)) * (1.0 - _smoothstep((t - tau0) / tau0 if tau0 > 0 else 1.0))
     w_land = _smoothstep((t - T + LANDING * t_ss) / (LANDING * t_ss)) if t_ss > 0 else 1.0
+    # ... and so does the landing foot as it lands (the same limit right after heel strike)
+    t_h = t_ds + HEEL_OFF * t_ss  # heel off
+    heel_off = 0.3 * (max(t - t_h, 0.0) / max(T - t_h, 1e-9)) ** 2
+    for fx, fy, slack in ((px, py, heel_off * l), (qx, qy, RELEASE * ((T - t) * inv_ss) ** 2 * l)):
+        z = smax(z, line_height(-(fx + ankle_off), -fy, Z, tan_phi, 0.0, G.ankle,
+                                G.flat_bend, G.flat_bend, G.flat_bend) - slack, rz)
     w_ds = _smoothstep(t / max(t_ds, 0.1 * T))  # push-off -> knee-target posture
-    airborne = (_smoothstep((t - t_ds) / (0.1 * t_ss)) if t_ss > 0 else 0.0) * (1.0 - w_land)
+    airborne = _smoothstep((t - t_ds) / (0.1 * t_ss)) if t_ss > 0 else 0.0
     w_late = (_smoothstep((t - t_ds - HEEL_OFF * t_ss) / ((1.0 - HEEL_OFF) * t_ss))
               if t_ss > 0 else 1.0)
     # limits that switch off do so gradually: z may rise above them by at most
     # RELEASE l x^2, x the time since the release over t_ss (no pelvis pops)
-    inv_ss = 1.0 / t_ss if t_ss > 0 else 0.0
     lifted = RELEASE * (max(t - t_ds, 0.0) * inv_ss) ** 2  # swing toe left the ground
-    free = min(lifted, 1.0 - w_land)  # ... and is not about to land
-    t_h = t_ds + HEEL_OFF * t_ss  # heel off
-    heel_off = 0.3 * (max(t - t_h, 0.0) / max(T - t_h, 1e-9)) ** 2
+    free = smin(lifted, landing, 0.02)
     t_s = t_ds + 0.25 * t_ss  # a foot that landed behind the hip is flat by then
     settle = 0.3 * (max(t_s - t, 0.0) / t_s) ** 2
     # the stance foot stays flat from landing (or settling, if it landed behind the hip)
     # until heel off
-    z = min(z, l * (heel_off + settle) + line_height(
+    z = smin(z, l * (heel_off + settle) + line_height(
         -(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_reach, G.flat_reach,
-        G.flat_reach))
-    for fx, fy, slack in ((px, py, 0.0), (qx, qy, free * l)):
+        G.flat_reach), rz)
+    for fx, fy, slack in ((px, py, loading * l), (qx, qy, free * l)):
         # a flat leading foot (landing or landed) reaches with HEEL_STRIKE_KNEE
         ax_rel = -(fx + ankle_off)  # 3LP hip relative to the flat ankle
-        z = min(z, slack + line_height(min(ax_rel, 0.0), -fy, Z, tan_phi, 0.0, G.ankle,
-                                       G.flat_reach, G.flat_reach, G.flat_reach))
+        z = smin(z, slack + line_height(smin(ax_rel, 0.0, rz), -fy, Z, tan_phi, 0.0, G.ankle,
+                                        G.flat_reach, G.flat_reach, G.flat_reach), rz)
         r = REACH_MARGIN * G.reach  # a trailing toe stays within reach
-        z = min(z, slack + line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r))
+        z = smin(z, slack + line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r),
+                 rz)
     z = max(z, G.leg.thigh + 0.05 * l)  # keeps the knees above the ground in any state
     shift = tan_phi * (z - Z)
     Px, Py = x1x + shift, x1y
@@ -294,18 +313,26 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
         if role == 0:  # stance foot: flat while it reaches, then heel off with the knee
             # flexing to PUSH_OFF_KNEE over the second half of single support
             pitch = 0.0
-            if w_late > 0.0:
-                pitch = _leg.knee_pitch(g, Px, vh, tu, w_late * PUSH_OFF_KNEE)
+            if w_late > 0.0:  # the knee flexes past the flat-foot knee (soft maximum)
+                k_flat = _leg.flat_knee(g, Px, vh, tu)
+                pitch = _leg.knee_pitch(g, Px, vh, tu, smax(k_flat, w_late * PUSH_OFF_KNEE,
+                                                            SOFT_KNEE))
         else:  # trailing / swing foot: from the push-off posture to the knee-target one
             # over double support (eq. 33), turning flat to land
-            pitch = max(_leg.target_pitch(g, Px, vh, tu, ux, ey * uy - ez * z, G.kt_range),
-                        0.0)
+            pitch = smax(_leg.target_pitch(g, Px, vh, tu, ux, ey * uy - ez * z, G.kt_range,
+                                           SOFT_PSI), 0.0, SOFT_PITCH)
             if w_ds < 1.0:
                 pitch = (w_ds * pitch + (1.0 - w_ds)
                          * _leg.knee_pitch(g, Px, vh, tu, PUSH_OFF_KNEE))
             pitch *= 1.0 - w_land
-        ku, kv, au, av, th_t, th_s, th_f = _leg.place(g, Px, vh, tu, pitch,
-                                                      0.0 if role == 0 else airborne)
+        # the swing leg's soft reach ends at the reach of the landing foot: a flat foot
+        # ahead of the hip (HEEL_STRIKE_KNEE); one that lands behind it (on its toes when
+        # walking backward) gets it faded out instead
+        ahead = _smoothstep((foot_x + ankle_off - x1x) / (0.05 * l) + 0.5)
+        ku, kv, au, av, th_t, th_s, th_f = _leg.place(
+            g, Px, vh, tu, pitch,
+            0.0 if role == 0 else airborne * (1.0 - w_land * (1.0 - ahead)),
+            None if role == 0 else (1.0 - w_land) * g.soft_start + w_land * G.flat_reach)
         c, sn = math.cos(th_f), math.sin(th_f)
         tou, tov = au + g.toe * c - g.ankle_height * sn, av - g.toe * sn - g.ankle_height * c
         heu, hev = au - g.heel * c - g.ankle_height * sn, av + g.heel * sn - g.ankle_height * c

@@ -31,8 +31,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["KNEE_TOE_ANGLE", "LegGeometry", "circle_meet", "knee_pitch", "place",
-           "target_pitch"]
+from character.smooth import saturate, smax
+
+__all__ = ["KNEE_TOE_ANGLE", "LegGeometry", "circle_meet", "flat_knee", "knee_pitch",
+           "place", "target_pitch"]
 
 KNEE_TOE_ANGLE = (math.radians(30.0), math.radians(170.0))  # the paper's limits [rad]
 
@@ -111,38 +113,54 @@ def _pitch(g: LegGeometry, au: float, av: float, tu: float) -> float:
 
 
 def target_pitch(g: LegGeometry, hu: float, hv: float, tu: float, du: float, dv: float,
-                 kt_range: tuple[float, float]) -> float:
+                 kt_range: tuple[float, float], soft: float = 0.0) -> float:
     """Foot pitch [rad] of the knee-target posture (may be negative: toe above heel).
 
     ``(hu, hv)`` hip, ``(tu, 0)`` toe, ``(du, dv)`` direction from the hip toward the knee
-    target, ``kt_range`` admissible knee-toe distances [m].
+    target, ``kt_range`` admissible knee-toe distances [m].  The knee is placed by its
+    angle ``psi`` about the hip from the hip-toe line (``psi > 0``: in front of it): a
+    knee behind the line goes onto it (straight toward the toe), and ``psi`` is limited
+    to the angles whose knee-toe distances are admissible.  ``soft`` [rad] > 0 makes both
+    limits C1 saturations (``character.smooth``) instead of clips, so the posture has no
+    corners in time.
     """
     n = math.hypot(du, dv)
     if n < 1e-12:
         du, dv, n = 0.0, -1.0, 1.0
-    ku, kv = hu + g.thigh * du / n, hv + g.thigh * dv / n
-    lo, hi = kt_range
-    dkt = math.hypot(ku - tu, kv)
     ex, ey = tu - hu, -hv  # hip -> toe
-    cross = ex * (kv - hv) - ey * (ku - hu)
-    if cross < 0.0:  # a knee behind the hip-toe line: straight toward the toe instead
-        e = math.hypot(ex, ey)
-        if e > 1e-12:
-            ku, kv = hu + g.thigh * ex / e, hv + g.thigh * ey / e
-            dkt = math.hypot(ku - tu, kv)
-    if dkt > hi or dkt < lo:  # the admissible knee in front of the hip-toe line
-        ku, kv = circle_meet(hu, hv, g.thigh, tu, 0.0, hi if dkt > hi else lo, 1.0)
+    e = math.hypot(ex, ey)
+    lo, hi = kt_range
+    Lt = g.thigh
+    if e < 1e-12:
+        ku, kv = hu + Lt * du / n, hv + Lt * dv / n
+    else:
+        ex, ey = ex / e, ey / e
+        psi = math.atan2(ex * dv - ey * du, ex * du + ey * dv)
+
+        def psi_of(dist: float) -> float:  # knee angle whose knee-toe distance is dist
+            c = (Lt * Lt + e * e - dist * dist) / (2.0 * Lt * e)
+            return math.acos(min(max(c, -1.0), 1.0))
+
+        p_lo, p_hi = psi_of(lo), psi_of(hi)
+        if soft > 0.0:
+            psi = saturate(smax(psi, 0.0, soft), p_lo, p_hi, soft)
+        else:
+            psi = min(max(psi, p_lo, 0.0), p_hi)
+        c, s = math.cos(psi), math.sin(psi)
+        ku, kv = hu + Lt * (c * ex - s * ey), hv + Lt * (s * ex + c * ey)
     au, av = circle_meet(ku, kv, g.shank, tu, 0.0, g.lever, -1.0)
     return _pitch(g, au, av, tu)
 
 
 def place(g: LegGeometry, hu: float, hv: float, tu: float, pitch: float,
-          soft: float = 0.0) -> tuple[float, float, float, float, float, float, float]:
+          soft: float = 0.0, soft_start: float | None = None
+          ) -> tuple[float, float, float, float, float, float, float]:
     """The leg with its toe at ``(tu, 0)`` and foot pitch ``max(pitch, 0)`` [rad], or the
     straight leg that raises the heel just enough to reach.
 
     ``soft`` (0..1, for a foot in the air) pulls an ankle that is nearly out of reach
-    toward the hip (``soft_reach``) so the knee never snaps straight; the toe then follows
+    toward the hip (``soft_reach``, from the hip-ankle distance ``soft_start`` [m] on,
+    by default ``LegGeometry.soft_start``) so the knee never snaps straight; the toe then follows
     the foot instead of its target.  Returns knee ``(ku, kv)``, ankle ``(au, av)`` and
     the thigh, shank, foot angles [rad].
     """
@@ -152,7 +170,7 @@ def place(g: LegGeometry, hu: float, hv: float, tu: float, pitch: float,
     au, av = tu - (g.toe * c - g.ankle_height * s), g.toe * s + g.ankle_height * c
     if soft > 0.0:
         d = math.hypot(au - hu, av - hv)
-        d0 = g.soft_start
+        d0 = g.soft_start if soft_start is None else min(soft_start, Lt + Ls - 1e-6)
         if d > d0:
             span = Lt + Ls - d0
             d_new = d - soft * (d - d0 - span * (1.0 - math.exp(-(d - d0) / span)))
@@ -184,3 +202,12 @@ def knee_pitch(g: LegGeometry, hu: float, hv: float, tu: float, knee: float) -> 
     r = math.sqrt(Lt * Lt + Ls * Ls + 2 * Lt * Ls * math.cos(knee))
     au, av = circle_meet(hu, hv, r, tu, 0.0, g.lever, -1.0)  # ankle behind the toe
     return max(_pitch(g, au, av, tu), 0.0)
+
+
+def flat_knee(g: LegGeometry, hu: float, hv: float, tu: float) -> float:
+    """Knee flexion [rad] of the leg with a flat foot, its toe at ``(tu, 0)`` (0 if the
+    flat foot is out of reach)."""
+    Lt, Ls = g.thigh, g.shank
+    d = math.hypot(tu - g.toe - hu, g.ankle_height - hv)
+    c = (d * d - Lt * Lt - Ls * Ls) / (2.0 * Lt * Ls)
+    return math.acos(min(max(c, -1.0), 1.0))
