@@ -89,11 +89,13 @@ ARC_SMOOTHING = 1.0  # share of eq. (21)'s alpha pdot applied to the pelvis arcs
 PUSH_OFF_KNEE = math.radians(30.0)  # stance knee flexion [rad] at the opposite heel strike
 HEEL_OFF = 0.5  # share of single support after which the stance knee starts to flex
 RELEASE = 0.2  # how fast released pelvis limits fade [h1 per (t / t_ss)^2]
+HEEL_RELEASE = 1.2  # the flat-foot limit releases as 0.3 h1 x^(2 HEEL_RELEASE) after heel off
+SETTLE_POWER = 3.0  # the settling slack of a landed foot closes as 0.3 h1 x^SETTLE_POWER
 LANDING = 0.25  # share of single support over which the swing foot turns flat to land
 ANKLE_LIMITS = (math.radians(-35.0), math.radians(15.0))  # plantar/dorsiflexion limits of
 # the knee-target posture [rad] (a knee-toe angle within the paper's 30..170 degrees)
-LOAD_DIP = 0.014  # the landed leg's reach limit dips by this much after heel strike [h1]
-LOAD_TIME = 0.2  # ... deepest at this share of double support
+LOAD_DIP = 0.016  # the landed leg's reach limit dips by this much after heel strike [h1]
+LOAD_TIME = 0.3  # ... deepest at this share of double support
 SOFT_KNEE = math.radians(8.0)  # blend of the flat-foot and heel-off stance knee [rad]
 SOFT_PSI = 0.15  # saturation width of the knee-target limits [rad]
 SOFT_PITCH = math.radians(6.0)  # blend of a toe-up target into a flat foot [rad]
@@ -248,8 +250,9 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     w_land = _smoothstep((t - T + LANDING * t_ss) / (LANDING * t_ss)) if t_ss > 0 else 1.0
     # ... and so does the landing foot as it lands (the same limit right after heel strike)
     t_h = t_ds + HEEL_OFF * t_ss  # heel off
-    heel_off = 0.3 * (max(t - t_h, 0.0) / max(T - t_h, 1e-9)) ** 2
-    for fx, fy, slack in ((px, py, heel_off * l), (qx, qy, RELEASE * ((T - t) * inv_ss) ** 2 * l)):
+    heel_off = (max(t - t_h, 0.0) / max(T - t_h, 1e-9)) ** 2
+    for fx, fy, slack in ((px, py, 0.3 * heel_off * l),
+                          (qx, qy, RELEASE * ((T - t) * inv_ss) ** 2 * l)):
         z = smax(z, line_height(-(fx + ankle_off), -fy, Z, tan_phi, 0.0, G.ankle,
                                 G.flat_bend, G.flat_bend, G.flat_bend) - slack, rz)
     w_ds = _smoothstep(t / max(t_ds, 0.1 * T))  # push-off -> knee-target posture
@@ -261,10 +264,10 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     lifted = RELEASE * (max(t - t_ds, 0.0) * inv_ss) ** 2  # swing toe left the ground
     free = smin(lifted, landing, 0.02)
     t_s = t_ds + 0.25 * t_ss  # a foot that landed behind the hip is flat by then
-    settle = 0.3 * (max(t_s - t, 0.0) / t_s) ** 2
+    settle = 0.3 * (max(t_s - t, 0.0) / t_s) ** SETTLE_POWER
     # the stance foot stays flat from landing (or settling, if it landed behind the hip)
     # until heel off
-    z = smin(z, l * (heel_off + settle) + line_height(
+    z = smin(z, l * (0.3 * heel_off ** HEEL_RELEASE + settle) + line_height(
         -(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_reach, G.flat_reach,
         G.flat_reach), rz)
     for fx, fy, slack in ((px, py, loading * l), (qx, qy, free * l)):

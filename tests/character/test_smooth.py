@@ -1,0 +1,95 @@
+"""Smoothness of the converted gait: no pops for an animator (C1 joint angles in time).
+
+Every limit of the conversion (pelvis reach limits, knee-toe angle, heel off, landing)
+used to be a hard ``min``/``max``/``clip``; each left a corner in a joint-angle curve
+that shows as a pop.  Now they are soft (``character.smooth``).  The measure is the
+angular acceleration, second differences over ``dt^2`` at 240 fps: a corner of slope
+change ``s`` [deg/s] gives about ``s / dt`` there, so it grows with the frame rate, while
+a C1 curve gives its true acceleration.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from character import ANGLES, smooth
+from tests.character.helpers import HUMAN, check_pose, stride_poses
+from threelp.walker import GaitParameters, Walker
+
+FPS = 240.0
+
+
+def _curves(params: GaitParameters):
+    w = Walker.from_parameters(params)
+    frames = stride_poses(w, 2 * w.gait.t_stride, fps=FPS)
+    ang = np.array([[p.joint_angles[k] for k in ANGLES] for _, p in frames])
+    z = np.array([p.pelvis_height for _, p in frames])
+    return frames, ang, z
+
+
+def _peak_acceleration(x: np.ndarray) -> float:
+    return float(np.abs(np.diff(x, 2, axis=0)).max() * FPS * FPS)
+
+
+@pytest.mark.parametrize("name, params", [("human", HUMAN), ("default", GaitParameters())])
+def test_joint_angles_and_pelvis_have_no_corners(name, params):
+    """Peak angular acceleration over two strides (all six angles) and peak pelvis
+    vertical acceleration, 240 fps.
+
+    Measured (70 kg, 1.7 m; "human" 1.3 m/s, 1.8 steps/s; "default" 1 m/s): with the
+    hard clips of the first version 253,000 / 210,000 deg/s^2 and 166 / 103 m/s^2 (the
+    knee stepping off its 18 degree plateau, the ankle clip at -35 degrees, the landing
+    leg snapping straight); with the soft limits 107,000 / 109,000 deg/s^2 (the largest
+    left at heel off and at heel strike, where the knee reverses) and 32 / 67 m/s^2.
+    Bounds: 130,000 deg/s^2 and 90 m/s^2.
+    """
+    _, ang, z = _curves(params)
+    assert _peak_acceleration(ang) < 130_000.0, name
+    assert _peak_acceleration(z) < 90.0, name
+
+
+@pytest.mark.parametrize("name, params", [
+    ("backward", GaitParameters(speed=-0.8)),
+    ("uphill", GaitParameters(slope=math.radians(10))),
+])
+def test_backward_and_uphill_stay_finite_smooth_and_in_range(name, params):
+    """Backward at 0.8 m/s and 10 degrees uphill: valid frames, joint angles within
+    generous ranges (uphill flexes hip and knee more: measured hip -14..52, knee 3..83,
+    ankle -35..28 deg; backward hip -29..34, knee 0..65, ankle -3..22), pelvis
+    excursion under 9 cm (7.9 uphill), and no pops beyond 400,000 deg/s^2 (measured
+    324,000 backward, 220,000 uphill; the hard clips gave 442,000 and 577,000)."""
+    frames, ang, z = _curves(params)
+    for s, p in frames:
+        check_pose(s, p)
+    assert np.all(np.isfinite(ang)) and np.all(np.isfinite(z))
+    cols = {k: ang[:, i] for i, k in enumerate(ANGLES)}
+    for side in ("left", "right"):
+        h, k, a = (cols[f"{n}_{side}"] for n in ("hip_flexion", "knee_flexion",
+                                                   "ankle_dorsiflexion"))
+        assert -35.0 <= h.min() and h.max() <= 60.0, name
+        assert -1e-6 <= k.min() and k.max() <= 90.0, name
+        assert -36.0 <= a.min() and a.max() <= 36.0, name
+    assert np.ptp(z) < 0.09, name
+    assert _peak_acceleration(ang) < 400_000.0, name
+
+
+def test_smooth_primitives():
+    r = 0.1
+    for a in np.linspace(-0.3, 0.3, 61):
+        assert smooth.smin(a, 0.0, r) <= min(a, 0.0) + 1e-15
+        assert smooth.smax(a, 0.0, r) >= max(a, 0.0) - 1e-15
+    assert smooth.smin(0.5, 0.0, r) == 0.0 and smooth.smax(-0.5, 0.0, r) == 0.0
+    xs = np.linspace(-2.0, 2.0, 4001)
+    ys = np.array([smooth.saturate(x, -1.0, 1.0, 0.3) for x in xs])
+    assert np.all(ys > -1.0) and np.all(ys < 1.0)
+    assert np.all(np.diff(ys) >= 0.0)
+    slope = np.diff(ys) / np.diff(xs)
+    assert np.abs(np.diff(slope)).max() < 0.01  # C1: no jump in the slope
+    assert smooth.saturate(0.5, -1.0, 1.0, 0.3) == 0.5
+    h = 1e-6
+    for f in (lambda x: smooth.smin(x, 0.0, r), lambda x: smooth.smax(x, 0.0, r)):
+        for x0 in (-r, 0.0, r):  # the slope is continuous where the blend starts and ends
+            assert (f(x0 + h) - f(x0)) / h == pytest.approx((f(x0) - f(x0 - h)) / h, abs=1e-4)
