@@ -88,6 +88,7 @@ ARC_FOOT = 2.0  # h of eq. (25) [foot lengths]
 ARC_SMOOTHING = 1.0  # share of eq. (21)'s alpha pdot applied to the pelvis arcs
 PUSH_OFF_KNEE = math.radians(30.0)  # stance knee flexion [rad] at the opposite heel strike
 HEEL_OFF = 0.5  # share of single support after which the stance knee starts to flex
+HEEL_ON = 0.05  # ... blended in over this share of single support
 RELEASE = 0.2  # how fast released pelvis limits fade [h1 per (t / t_ss)^2]
 HEEL_RELEASE = 1.2  # the flat-foot limit releases as 0.3 h1 x^(2 HEEL_RELEASE) after heel off
 SETTLE_POWER = 3.0  # the settling slack of a landed foot closes as 0.3 h1 x^SETTLE_POWER
@@ -257,6 +258,7 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
                                 G.flat_bend, G.flat_bend, G.flat_bend) - slack, rz)
     w_ds = _smoothstep(t / max(t_ds, 0.1 * T))  # push-off -> knee-target posture
     airborne = _smoothstep((t - t_ds) / (0.1 * t_ss)) if t_ss > 0 else 0.0
+    w_on = _smoothstep((t - t_ds - HEEL_OFF * t_ss) / (HEEL_ON * t_ss)) if t_ss > 0 else 1.0
     w_late = (_smoothstep((t - t_ds - HEEL_OFF * t_ss) / ((1.0 - HEEL_OFF) * t_ss))
               if t_ss > 0 else 1.0)
     # limits that switch off do so gradually: z may rise above them by at most
@@ -316,10 +318,12 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
         if role == 0:  # stance foot: flat while it reaches, then heel off with the knee
             # flexing to PUSH_OFF_KNEE over the second half of single support
             pitch = 0.0
-            if w_late > 0.0:  # the knee flexes past the flat-foot knee (soft maximum)
+            if w_late > 0.0:  # the knee flexes past the flat-foot knee (soft maximum),
+                # never below HEEL_STRIKE_KNEE (the heel rises before the knee locks)
                 k_flat = _leg.flat_knee(g, Px, vh, tu)
-                pitch = _leg.knee_pitch(g, Px, vh, tu, smax(k_flat, w_late * PUSH_OFF_KNEE,
-                                                            SOFT_KNEE))
+                floor = HEEL_STRIKE_KNEE + w_late * (PUSH_OFF_KNEE - HEEL_STRIKE_KNEE)
+                k = k_flat + w_on * (smax(k_flat, floor, SOFT_KNEE) - k_flat)
+                pitch = _leg.knee_pitch(g, Px, vh, tu, k)
         else:  # trailing / swing foot: from the push-off posture to the knee-target one
             # over double support (eq. 33), turning flat to land
             pitch = smax(_leg.target_pitch(g, Px, vh, tu, ux, ey * uy - ez * z, G.kt_range,
