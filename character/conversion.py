@@ -81,6 +81,7 @@ ANGLES = ("hip_flexion_left", "knee_flexion_left", "ankle_dorsiflexion_left",
           "hip_flexion_right", "knee_flexion_right", "ankle_dorsiflexion_right")
 METHODS = ("adaptive", "fixed")
 HEEL_STRIKE_KNEE = math.radians(5.0)  # knee flexion [rad] that a flat leading foot keeps
+LAND_KNEE = math.radians(8.5)  # knee flexion [rad] with which a flat foot lands
 MID_STANCE_KNEE = math.radians(6.0)  # knee flexion [rad] of the highest pelvis arcs
 STANCE_KNEE = math.radians(18.0)  # most knee flexion [rad] over a flat stance foot
 FOOT_ANCHOR = 0.9  # 3LP foot point along the foot, heel 0 .. toe 1 [foot lengths]
@@ -272,11 +273,18 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     z = smin(z, l * (0.3 * heel_off ** HEEL_RELEASE + settle) + line_height(
         -(px + ankle_off), -py, Z, tan_phi, 0.0, G.ankle, G.flat_reach, G.flat_reach,
         G.flat_reach), rz)
-    for fx, fy, slack in ((px, py, loading * l), (qx, qy, free * l)):
-        # a flat leading foot (landing or landed) reaches with HEEL_STRIKE_KNEE
+    Lt, Ls = G.leg.thigh, G.leg.shank
+
+    def reach(knee: float) -> float:  # hip-ankle distance [m] at a knee flexion [rad]
+        return math.sqrt(Lt * Lt + Ls * Ls + 2.0 * Lt * Ls * math.cos(knee))
+
+    r_land = reach(LAND_KNEE)
+    r_p = reach(LAND_KNEE + (HEEL_STRIKE_KNEE - LAND_KNEE) * _smoothstep(t / t_s))
+    for fx, fy, slack, rf in ((px, py, loading * l, r_p), (qx, qy, free * l, r_land)):
+        # a flat leading foot lands with LAND_KNEE, then reaches with HEEL_STRIKE_KNEE
         ax_rel = -(fx + ankle_off)  # 3LP hip relative to the flat ankle
         z = smin(z, slack + line_height(smin(ax_rel, 0.0, rz), -fy, Z, tan_phi, 0.0, G.ankle,
-                                        G.flat_reach, G.flat_reach, G.flat_reach), rz)
+                                        rf, rf, rf), rz)
         r = REACH_MARGIN * G.reach  # a trailing toe stays within reach
         z = smin(z, slack + line_height(-(fx + toe_off), -fy, Z, tan_phi, 0.0, 0.0, r, r, r),
                  rz)
@@ -339,7 +347,7 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
         ku, kv, au, av, th_t, th_s, th_f = _leg.place(
             g, Px, vh, tu, pitch,
             0.0 if role == 0 else airborne * (1.0 - w_land * (1.0 - ahead)),
-            None if role == 0 else (1.0 - w_land) * g.soft_start + w_land * G.flat_reach)
+            None if role == 0 else (1.0 - w_land) * g.soft_start + w_land * r_land)
         c, sn = math.cos(th_f), math.sin(th_f)
         tou, tov = au + g.toe * c - g.ankle_height * sn, av - g.toe * sn - g.ankle_height * c
         heu, hev = au - g.heel * c - g.ankle_height * sn, av + g.heel * sn - g.ankle_height * c
