@@ -15,9 +15,12 @@ side, slope, torso angle, body), never on earlier frames.  ``l = h1`` is the leg
    ankle already lowers the arc).  Adaptive (default): ``z = top - smooth_max(top - z_p,
    top - z_q)`` (eqs. 30-31, ``top = a + L``); fixed: ``(1 - gamma) z_p + gamma z_q`` on
    spheres around the CoPs (eq. 24).  Then geometric limits: a flat stance foot bends its
-   knee by at most ``STANCE_KNEE``; a flat leading foot (landed, or landing over the
-   last ``LANDING`` of swing) reaches with ``HEEL_STRIKE_KNEE``; a trailing toe stays in
-   reach.
+   knee by at most ``STANCE_KNEE`` (and so does a landing foot as it lands); a flat
+   leading foot reaches with ``HEEL_STRIKE_KNEE``: it lands with ``LAND_KNEE``, its limit
+   closing as a parabola before heel strike and dipping by ``LOAD_DIP`` over the first
+   ``LOAD_TIME`` of double support (the loading response: the pelvis is lowest just
+   after heel strike); a trailing toe stays in reach.  Limits that switch off (a lifted
+   toe, heel off, a settled foot) release as powers of the time since.
 2. Ground clearance (section 4.2): the swing toe rises by
    ``sin(pi max(0, (t - t_ds)/t_ss)) clearance l`` along the slope normal.
 3. Knee targets (eqs. 32-33): ``u_p = p + alpha pdot + p_CoP`` (stance) and
@@ -27,11 +30,23 @@ side, slope, torso angle, body), never on earlier frames.  ``l = h1`` is the leg
    a foot that would enter the ground is kept flat, knee never hyperextended):
 
    - stance foot: flat while it reaches; after ``HEEL_OFF`` of single support the heel
-     comes off with the knee flexing toward ``PUSH_OFF_KNEE`` at the opposite heel strike;
+     comes off with the knee flexing toward ``PUSH_OFF_KNEE`` at the opposite heel strike
+     (a soft maximum of the flat-foot knee and that target, never below
+     ``HEEL_STRIKE_KNEE``: the heel rises before the knee locks);
    - trailing foot (double support): from that push-off posture to the knee-target
      posture of eq. (33);
    - swing foot: the knee-target posture, turning flat over the last ``LANDING`` of
-     single support so that it lands flat (no foot flapping, as in the paper).
+     single support so that it lands flat (no foot flapping, as in the paper); its soft
+     reach (``character.leg.place``) ends at the landing reach, so the knee never snaps
+     straight before heel strike.
+
+Smoothness.  An animator sees every corner of a joint-angle curve as a pop, so none of
+the limits above is a hard ``min``/``max``/``clip``: the pelvis limits combine by the C1
+smooth minimum / maximum of ``character.smooth`` (blend ``Z_SMOOTH`` l), the knee-target
+limits (knee-toe distance, a knee behind the hip-toe line) saturate smoothly
+(``SOFT_PSI``), a toe-up target pitch blends into a flat foot (``SOFT_PITCH``), and the
+phase weights are smoothsteps.  Joint angles and pelvis height are C1 in time within a
+stride; heel strike keeps a quick (C1, but fast) reversal of the knee and the pelvis.
 
 Frames.  World: z up, x forward (horizontal), y left.  The slope frame (x up the slope,
 z normal) is ``threelp.walker.slope_to_world(slope)`` away.  Every segment has a local

@@ -14,7 +14,8 @@ Two steps:
   (eqs. 32-33), which fixes the hip angle; the knee-toe distance is limited so that the
   angle at the ankle between shank and ankle-toe lever stays within ``ankle_range`` (a
   sub-range of the paper's 30..170 degrees; if not, the knee moves to the nearest
-  admissible point of its circle around the hip); the ankle is where the shank circle
+  admissible point of its circle around the hip, or with ``soft`` smoothly toward it, a
+  C1 saturation instead of a clip); the ankle is where the shank circle
   around the knee meets the lever circle around the toe, behind the knee-toe line (the
   roots of a second-degree polynomial).  The result is the foot pitch of that posture.
 - ``place``: the leg for a given foot pitch ``theta_f >= 0`` (the heel never below the

@@ -42,9 +42,9 @@ def test_joint_angles_and_pelvis_have_no_corners(name, params):
     Measured (70 kg, 1.7 m; "human" 1.3 m/s, 1.8 steps/s; "default" 1 m/s): with the
     hard clips of the first version 253,000 / 210,000 deg/s^2 and 166 / 103 m/s^2 (the
     knee stepping off its 18 degree plateau, the ankle clip at -35 degrees, the landing
-    leg snapping straight); with the soft limits 107,000 / 109,000 deg/s^2 (the largest
-    left at heel off and at heel strike, where the knee reverses) and 32 / 67 m/s^2.
-    Bounds: 130,000 deg/s^2 and 90 m/s^2.
+    leg snapping straight); with the soft limits 52,000 / 96,000 deg/s^2 (the largest
+    left where the swing knee meets its knee-toe limit and at heel strike, where the knee
+    reverses) and 32 / 70 m/s^2.  Bounds: 130,000 deg/s^2 and 90 m/s^2.
     """
     _, ang, z = _curves(params)
     assert _peak_acceleration(ang) < 130_000.0, name
@@ -57,10 +57,11 @@ def test_joint_angles_and_pelvis_have_no_corners(name, params):
 ])
 def test_backward_and_uphill_stay_finite_smooth_and_in_range(name, params):
     """Backward at 0.8 m/s and 10 degrees uphill: valid frames, joint angles within
-    generous ranges (uphill flexes hip and knee more: measured hip -14..52, knee 3..83,
-    ankle -35..28 deg; backward hip -29..34, knee 0..65, ankle -3..22), pelvis
-    excursion under 9 cm (7.9 uphill), and no pops beyond 400,000 deg/s^2 (measured
-    324,000 backward, 220,000 uphill; the hard clips gave 442,000 and 577,000)."""
+    generous ranges (uphill flexes hip and knee more: measured hip -14..49, knee 4..82,
+    ankle -35..27 deg; backward hip -29..34, knee 0..65, ankle -3..22), pelvis
+    excursion under 9 cm (7.1 uphill), and no pops beyond 400,000 deg/s^2 (measured
+    340,000 backward, where the foot lands behind the hip on a straight leg, and 220,000
+    uphill; the hard clips gave 442,000 and 577,000)."""
     frames, ang, z = _curves(params)
     for s, p in frames:
         check_pose(s, p)
