@@ -321,8 +321,11 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05, method: str = "adaptive
     cphi, sphi = math.cos(phi), math.sin(phi)
     q_slope = (math.cos(-phi / 2), 0.0, math.sin(-phi / 2), 0.0)
 
+    ox, oy, oz = (0.0, 0.0, 0.0) if s.offset is None else (float(v) for v in s.offset)
+
     def world(x: float, y: float, zz: float) -> np.ndarray:
-        return np.array((cphi * x - sphi * zz, y, sphi * x + cphi * zz))
+        """Slope frame -> world: ``slope_to_world(phi) @ p + snapshot.offset``."""
+        return np.array((cphi * x - sphi * zz + ox, y + oy, sphi * x + cphi * zz + oz))
 
     stance = "right" if d > 0 else "left"
     swing = "left" if d > 0 else "right"

@@ -172,3 +172,31 @@ def test_bad_arguments():
         pose(s, method="magic")
     with pytest.raises(ParameterError):
         pose(s, clearance=-0.1)
+
+
+def test_pose_follows_the_snapshot_offset() -> None:
+    """A slope change re-anchors the slope plane (``Snapshot.offset``): the pose moves with
+    it rigidly and the skeleton never jumps across the change."""
+    import dataclasses
+    import math
+
+    import character
+    from threelp.walker import GaitParameters, Walker
+
+    w = Walker.from_parameters(GaitParameters())
+    w.advance(3.0)
+    s = w.snapshot()
+    shift = np.array([0.3, -0.2, 0.1])
+    a = character.pose(s)
+    b = character.pose(dataclasses.replace(s, offset=s.offset + shift))
+    for name in a.joints:
+        assert np.allclose(b.joints[name] - a.joints[name], shift, atol=1e-12)
+    w.set(slope=math.radians(8))
+    prev = character.pose(w.snapshot()).joints
+    worst = 0.0
+    for _ in range(300):
+        w.advance(1 / 60)
+        now = character.pose(w.snapshot()).joints
+        worst = max(worst, max(float(np.linalg.norm(now[k] - prev[k])) for k in now))
+        prev = now
+    assert worst < 0.12  # [m] per frame: the swing foot at full speed moves ~0.08 m
