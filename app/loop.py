@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -40,6 +41,7 @@ MAX_SIM_DT = 0.1  # [s] of walker time per frame at most (a stalled frame does n
 QUICK_FALL = 1.5  # [s] of walking after a reset: a fall sooner counts as "quick"
 FALLEN_SHOWN = 1.0  # [s] of walking after a fall reset that still reads "fallen"
 STABLE_TIME = 3.0  # [s] without a fall: the settings count as walkable
+REPEAT_QUIET = 3.0  # [s] of wall time: the same notification is not shown twice sooner
 
 
 @dataclass
@@ -89,6 +91,7 @@ class WalkLoop:
         self.rate = 1.0
         self.compute_pose = pose
         self.notifications: list[tuple[str, str, str]] = []
+        self._notified: dict[tuple[str, str], float] = {}  # (title, body) -> monotonic
         self.gui_sync: dict[str, object] = {}
         self.readouts = Readouts()
         self.falls = 0
@@ -134,6 +137,15 @@ class WalkLoop:
 
     # -- internals -------------------------------------------------------------------------
     def _notify(self, title: str, body: str, kind: str = "info") -> None:
+        """Queue a notification; the same one again within ``REPEAT_QUIET`` is dropped
+        (dragging a slider into an infeasible region would otherwise stack copies)."""
+        now = time.monotonic()
+        key = (title, body)
+        if now - self._notified.get(key, -math.inf) < REPEAT_QUIET:
+            return
+        self._notified = {k: t for k, t in self._notified.items()
+                          if now - t < REPEAT_QUIET}
+        self._notified[key] = now
         self.notifications.append((title, body, kind))
         if len(self.notifications) > 50:
             del self.notifications[:-50]

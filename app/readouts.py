@@ -5,7 +5,8 @@
 - speed [m/s]: pelvis displacement along x over the last stride time, divided by it;
 - step length / width [m]: distance between the last two stance-foot positions (x / y);
 - cost of transport [J/(kg m)]: positive work on the CoM over the last strides per unit of
-  mass and distance (seed 000 Fig. 12), the CoM velocity of the 3LP masses being
+  mass and distance (0 below ``MIN_COT_SPEED`` on average: walking in place has no cost
+  per metre) (seed 000 Fig. 12), the CoM velocity of the 3LP masses being
   ``v_c = v_1 + (m2 h2 / h1) (v_2 + v_3 - 2 v_1) / M`` (torso at a fixed angle, each
   leg's CoM on the hip-foot line);
 - metabolic rate [W/kg] (estimate): positive CoM power / 25 % muscle efficiency plus a
@@ -29,6 +30,7 @@ __all__ = ["ReadoutValues", "Readouts"]
 
 MUSCLE_EFFICIENCY = 0.25
 RESTING_RATE = 1.2  # [W/kg]
+MIN_COT_SPEED = 0.05  # [m/s]: slower (on average over the window), cost of transport reads 0
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,7 @@ class Readouts:
             work = sum(w for _, w, _ in self._work)
             dist = sum(dx for _, _, dx in self._work)
             span = self._work[-1][0] - self._work[0][0]
-            if dist > 1e-3:
+            if dist > MIN_COT_SPEED * span:  # stepping in place: no distance to divide by
                 cot = work / (M * dist)
             if span > 1e-3:
                 power = work / (M * span)

@@ -40,6 +40,13 @@ def slope_wxyz(slope: float) -> np.ndarray:
     return np.array([math.cos(-slope / 2), 0.0, math.sin(-slope / 2), 0.0])
 
 
+def _gravity(s: Snapshot) -> float:
+    """The gravity [m/s^2] in effect for ``s`` (the gravity slider): arrows are drawn per
+    body weight under that gravity."""
+    g = getattr(getattr(s, "model", None), "gravity", None)
+    return float(g) if g is not None and math.isfinite(g) and g > 0 else 9.81
+
+
 def _box(lx: float, ly: float, lz: float) -> tuple[np.ndarray, np.ndarray]:
     v = np.array([[x, y, z] for x in (-lx / 2, lx / 2) for y in (-ly / 2, ly / 2)
                   for z in (0.0, lz)], dtype=np.float32)
@@ -224,7 +231,7 @@ class Scene:
         self.legs.points = pts.astype(np.float32)
         w = frame.wrenches() if frame is not None else None
         if w is not None:  # the model's ground reactions: 1 m per body weight
-            weight = b.mass * 9.81
+            weight = b.mass * _gravity(s)
             cops = np.array([w["cop_stance"], w["cop_swing"]])
             self.cop.points = cops.astype(np.float32)
             arrows = [[c, c + F / weight] for c, F in ((cops[0], w["grf_stance"]),
@@ -254,7 +261,7 @@ class Scene:
         if not acting:
             return
         b = s.body
-        weight = b.mass * 9.81
+        weight = b.mass * _gravity(s)
         up = np.array([math.sin(s.torso_angle + s.slope), 0.0, math.cos(s.torso_angle + s.slope)])
         target = pelvis + b.h3 * up
         Fw = R @ np.array([F[0], F[1], 0.0])

@@ -305,6 +305,10 @@ def _series(plot: PlotData, points: tuple[str, ...] = ()) -> tuple[dict[str, Any
     return tuple(out)
 
 
+# uPlot treats x as a unix time unless told otherwise (axis labels "1/1/70 12:00am")
+NUMERIC_X: dict[str, Any] = {"x": {"time": False}}
+
+
 class AnalysisPanel:
     """The analysis tab of the app (see the module docstring)."""
 
@@ -331,12 +335,12 @@ class AnalysisPanel:
                                                        initial_value="hip sagittal [N m]")
                 self.gui_fig10 = gui.add_uplot((x, x), ({"label": "gait cycle [%]"},
                                                         {"label": "-"}),
-                                               title="Fig. 10", aspect=1.4)
+                                               title="Fig. 10", aspect=1.4, scales=NUMERIC_X)
                 self.gui_fig9_gait = gui.add_dropdown("Fig. 9 gait", (*SCENARIOS, "current"))
                 self.gui_fig9_what = gui.add_dropdown("Fig. 9 shows", tuple(FIG9),
                                                       initial_value="sagittal velocity [m/s]")
                 self.gui_fig9 = gui.add_uplot((x, x), ({"label": "t [s]"}, {"label": "-"}),
-                                              title="Fig. 9", aspect=1.4)
+                                              title="Fig. 9", aspect=1.4, scales=NUMERIC_X)
                 self.gui_fig8 = gui.add_image(np.full((8, 8, 3), 255, np.uint8),
                                               label="Fig. 8", format="png")
             with gui.add_folder("Singular values (Figs. 4-5)", expand_by_default=False):
@@ -345,7 +349,7 @@ class AnalysisPanel:
                 self.gui_sv_plot = gui.add_uplot(
                     (x, x), ({"label": "t_stride [s]"}, {"label": "sigma"}),
                     title="Singular values", aspect=1.4,
-                    scales={"y": {"distr": 3}})
+                    scales={**NUMERIC_X, "y": {"distr": 3}})
             with gui.add_folder("Energetics (Figs. 11-12)", expand_by_default=False):
                 self.gui_map = gui.add_dropdown("Efficiency map", MAPS)
                 self.gui_map_size = gui.add_slider("Grid size", 10, 40, 1, 30)
@@ -355,7 +359,7 @@ class AnalysisPanel:
                 self.gui_fig11_button = gui.add_button("Optimal double support (Fig. 11)")
                 self.gui_fig11 = gui.add_uplot((x, x), ({"label": "speed [m/s]"},
                                                         {"label": "-"}),
-                                               title="Fig. 11", aspect=1.4)
+                                               title="Fig. 11", aspect=1.4, scales=NUMERIC_X)
             with gui.add_folder("Export", expand_by_default=False):
                 self.gui_export_what = gui.add_dropdown(
                     "Plot", ("fig8", "fig9", "fig10", "singular_values", "efficiency",

@@ -166,3 +166,14 @@ def test_update_is_cheap_when_idle(panel: AnalysisPanel) -> None:
         panel.update(1 / 60)
         samples.append(time.perf_counter() - t0)
     assert float(np.median(samples)) < 2e-4  # [s]
+
+
+def test_line_plots_have_a_numeric_x_axis(panel: AnalysisPanel) -> None:
+    # uPlot's default x scale is a unix time: without time=False the axes read
+    # ":00.500  :01.000  1/1/70 12:00am" instead of stride times or speeds.
+    for h in (panel.gui_fig9, panel.gui_fig10, panel.gui_sv_plot, panel.gui_fig11):
+        scales = h.scales
+        x = scales["x"]
+        time_on = x.get("time", True) if isinstance(x, dict) else getattr(x, "time", True)
+        assert time_on is False, h.title
+    assert panel.gui_sv_plot.scales["y"]["distr"] == 3  # still a log axis
