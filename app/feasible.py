@@ -107,7 +107,22 @@ def _bisect(good: Settings, bad: Settings, names: list[str]) -> Settings:
     best = _blend(good, bad, names, lo)
     snapped = best.with_(**{n: _snap(getattr(best, n), getattr(good, n), SPECS[n].step)
                             for n in names})
-    return snapped if feasible(snapped) else best
+    # One more slider step toward the feasible side: a gait right at a geometric limit
+    # (step length 1 h1, width 0.7 h1) is solvable, but the walker's transition to it
+    # overshoots the limit and falls (step frequency 1.13 at 1 m/s fell; 1.14 walks).
+    backed = snapped.with_(**{n: _toward(getattr(snapped, n), getattr(good, n),
+                                         SPECS[n].step) for n in names})
+    for candidate in (backed, snapped):
+        if feasible(candidate):
+            return candidate
+    return best
+
+
+def _toward(value: float, target: float, step: float) -> float:
+    """``value`` moved by one ``step`` toward ``target`` (not past it)."""
+    if abs(target - value) <= step:
+        return value
+    return round(value + math.copysign(step, target - value), 10)
 
 
 def _fmt(name: str, value: float) -> str:

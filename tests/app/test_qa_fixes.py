@@ -65,3 +65,17 @@ def test_ground_reaction_arrows_are_per_weight_under_the_gravity_slider():
         assert 0.7 < height < 1.3, height
     finally:
         server.stop()
+
+
+def test_a_clamped_setting_walks_without_falling():
+    # dragging the step frequency to its minimum at 1 m/s was clamped to 1.13 steps/s,
+    # a gait right at the 1 h1 step-length limit: the transition overshot it and fell
+    loop = WalkLoop(pose=False)
+    for _ in range(60):
+        loop.step(1 / 30)
+    loop.apply({"step_frequency": 1.0})
+    assert 1.0 < loop.settings.step_frequency < 1.3
+    assert any(n[0] == "Infeasible setting" for n in loop.notifications)
+    for _ in range(600):
+        loop.step(1 / 30)
+    assert loop.falls == 0, loop.notifications
