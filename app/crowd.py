@@ -224,10 +224,14 @@ class CrowdView:
             for i in np.flatnonzero(fallen):
                 self.batch.reset(int(i))
 
-    def draw(self, center: np.ndarray, slope: float = 0.0) -> None:
+    def draw(self, center: np.ndarray, slope: float = 0.0,
+             offset: np.ndarray | None = None) -> None:
         """Update instance transforms.  ``center`` (2 or 3,) is the main walker's pelvis in
         its slope frame; the crowd (flat-ground walkers) is drawn in the same tilted plane
-        (its node is turned by ``slope`` [rad] about the world origin, like the ground)."""
+        (its node is turned by ``slope`` [rad] and moved by the snapshot's ``offset`` [m],
+        like the ground: world = slope_to_world(slope) @ p + offset)."""
+        if offset is not None:
+            self.handle.position = np.asarray(offset, dtype=float)
         if slope != self._slope:
             self.handle.wxyz = np.array([math.cos(-slope / 2), 0.0, math.sin(-slope / 2), 0.0])
             self._slope = slope

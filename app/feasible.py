@@ -20,8 +20,8 @@ import numpy as np
 
 from app.settings import SPECS, Settings, frequency_range
 from threelp.control import TimeProjection
-from threelp.errors import ThreeLPError
-from threelp.gait import Gait, limit_errors, scenario
+from threelp.errors import GaitError, ThreeLPError
+from threelp.gait import STEP_LENGTH_LIMIT, Gait, limit_errors, scenario
 from threelp.walker import GaitParameters
 
 __all__ = ["Resolution", "check", "nearest_feasible", "solve"]
@@ -41,6 +41,7 @@ class Resolution:
 
 
 SCENARIO_T_DS = 0.1  # [s] double support of the scenario gaits (seed 000)
+SCENARIO_MARGIN = 0.85  # scenario steps stay inside 85 % of the limit: room to switch in
 
 
 def solve(settings: Settings) -> tuple[GaitParameters, Gait]:
@@ -57,6 +58,13 @@ def _solve(settings: Settings) -> tuple[GaitParameters, Gait]:
         gait = scenario(settings.scenario, params.model(), speed=params.speed,
                         t_ds=SCENARIO_T_DS)
         limit_errors(gait)
+        h1 = gait.model.body.h1
+        if abs(gait.step_length) > SCENARIO_MARGIN * STEP_LENGTH_LIMIT * h1:
+            raise GaitError(
+                f"the {settings.scenario} gait steps {abs(gait.step_length):.2f} m at this "
+                f"speed, too close to the {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f}"
+                f" m limit to switch into it safely (its stride time is fixed at "
+                f"{gait.t_stride:.2f} s): lower the speed", "speed", params.speed)
     TimeProjection.design(gait, params.input_cost)
     return params, gait
 

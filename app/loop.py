@@ -150,6 +150,21 @@ class WalkLoop:
         if len(self.notifications) > 50:
             del self.notifications[:-50]
 
+    def _switch(self, settings: Settings) -> None:
+        """Into (or out of) a scenario gait from where the walker is: the walker takes the
+        new gait at its next stride start and the controller carries the state over
+        (``Walker.switch_gait``), so the skeleton does not jump.  A fallen walker, a body
+        change (another leg length) or a gait the controller cannot take is rebuilt instead."""
+        params, gait = solve(settings)
+        w = getattr(self, "walker", None)
+        if w is not None and not w.fallen and gait.model.body.h1 == w.model.body.h1:
+            try:
+                w.switch_gait(gait, params.input_cost)
+                return
+            except INFEASIBLE:
+                pass
+        self.walker = self._build(settings)
+
     def _build(self, settings: Settings) -> Walker:
         """A walker on the periodic orbit of ``settings``, where the current one stands
         (its stance foot), so a rebuild does not make the skeleton jump."""
@@ -211,10 +226,10 @@ class WalkLoop:
         self.settings = new
         scenario_walk = new.scenario != "custom" or old.scenario != "custom"
         if scenario_walk:
-            self.walker = self._build(new)
+            self._switch(new)
             self._notify("Gait", f"scenario: {new.scenario}", "info")
             if new.scenario != "custom":  # show the scenario's timing on the sliders
-                g = self.walker.gait
+                g = solve(new)[1]
                 lo, hi = frequency_range(new.height)
                 shown = {"step_frequency": round(min(max(g.step_frequency, lo), hi), 2),
                          "double_support": round(min(max(100 * g.ds_fraction, 0.0), 40.0), 1)}

@@ -35,6 +35,11 @@ BONE_COLOR = (40, 60, 90)
 JOINT_COLOR = (230, 120, 40)
 
 
+def _offset(s: Snapshot) -> np.ndarray:
+    """The snapshot's world translation after the slope rotation [m]."""
+    return np.zeros(3) if s.offset is None else np.asarray(s.offset, dtype=float)
+
+
 def slope_wxyz(slope: float) -> np.ndarray:
     """Quaternion of ``slope_to_world(slope)`` (a rotation about y by ``-slope``)."""
     return np.array([math.cos(-slope / 2), 0.0, math.sin(-slope / 2), 0.0])
@@ -179,14 +184,15 @@ class Scene:
                 self._build_body(s.body)
             self.set_slope(s.slope)
             R = slope_to_world(s.slope)
-            pelvis = R @ np.array([s.q[2], s.q[3], s.body.h1])
+            O = _offset(s)  # world = R p + O (the slope plane is anchored at a stance foot)
+            pelvis = R @ np.array([s.q[2], s.q[3], s.body.h1]) + O
             if self.follow:
                 self._offset = -np.array([pelvis[0], pelvis[1], pelvis[2] - s.body.h1])
             _set(self.root, "position", self._offset)
             # Ground: re-centred under the walker in whole metres along the slope.
             along = math.floor(float(s.q[2]))
             _set(self.ground, "position",
-                 R @ np.array([along, math.floor(float(s.q[3])), 0.0]))
+                 R @ np.array([along, math.floor(float(s.q[3])), 0.0]) + O)
             self._update_walker(pose)
             self._update_overlay(s, R, frame)
             self._update_push(s, R, pelvis)
@@ -227,7 +233,7 @@ class Scene:
         torso = pelvis + b.h3 * up
         stance = np.array([q[4], q[5], 0.0])
         swing = np.array([q[0], q[1], 0.0])
-        pts = np.array([[stance, pelvis], [swing, pelvis], [pelvis, torso]]) @ R.T
+        pts = np.array([[stance, pelvis], [swing, pelvis], [pelvis, torso]]) @ R.T + _offset(s)
         self.legs.points = pts.astype(np.float32)
         w = frame.wrenches() if frame is not None else None
         if w is not None:  # the model's ground reactions: 1 m per body weight
@@ -240,7 +246,7 @@ class Scene:
             return
         cop3 = np.array([s.cop_stance[0], s.cop_stance[1], 0.0])
         cop2 = np.array([s.cop_swing[0], s.cop_swing[1], 0.0])
-        self.cop.points = (np.array([cop3, cop2]) @ R.T).astype(np.float32)
+        self.cop.points = (np.array([cop3, cop2]) @ R.T + _offset(s)).astype(np.float32)
         if s.stride_time < s.t_ds and s.t_ds > 0:
             share3 = s.stride_time / s.t_ds
         else:
@@ -252,7 +258,7 @@ class Scene:
             n = float(np.linalg.norm(d))
             tip = cop + (0.5 * share / n) * d if n > 1e-9 else cop
             arrows.append([cop, tip])
-        self.grf.points = (np.array(arrows) @ R.T).astype(np.float32)
+        self.grf.points = (np.array(arrows) @ R.T + _offset(s)).astype(np.float32)
 
     def _update_push(self, s: Snapshot, R: np.ndarray, pelvis: np.ndarray) -> None:
         F = np.asarray(s.push, dtype=float)

@@ -215,6 +215,7 @@ class App:
                 if hasattr(vlip, "anchor"):  # the VLIP walker beside the skeleton on screen
                     s = frame.snapshot
                     x = float(slope_to_world(s.slope)[0] @ [s.q[2], s.q[3], s.body.h1])
+                    x += 0.0 if s.offset is None else float(s.offset[0])
                     vlip.anchor = np.array([x + float(self.scene._offset[0]), 1.5, 0.0])
             except Exception:
                 self.errors.append(traceback.format_exc())
@@ -244,7 +245,7 @@ class App:
                     self.crowd.advance(min(self._crowd_dt, 0.1))
                 self._crowd_dt = 0.0
                 s = frame.snapshot
-                self.crowd.draw(np.array([s.q[2], s.q[3]]), s.slope)
+                self.crowd.draw(np.array([s.q[2], s.q[3]]), s.slope, s.offset)
 
     def _run(self) -> None:
         period = 1.0 / self.fps

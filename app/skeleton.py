@@ -93,7 +93,8 @@ def stick_pose(s: Snapshot, clearance: float = 0.05) -> StickPose:
     up_s = R.T @ up  # torso angle is from the world vertical
     j["neck"] = pelvis + b.trunk_length * up_s
     j["head_top"] = j["neck"] + b.head_length * up_s
-    out = {k: R @ v for k, v in j.items()}
+    O = np.zeros(3) if s.offset is None else np.asarray(s.offset, dtype=float)
+    out = {k: R @ v + O for k, v in j.items()}
     return StickPose(out, contacts={"left": not right_stance or s.stride_time < s.t_ds,
                                     "right": right_stance or s.stride_time < s.t_ds})
 

@@ -341,15 +341,17 @@ def snapshot_wrenches(snapshot: Any, *, model: Model | None = None,
         w = phase_wrenches(m, q, Rv, "ds", t / t_ds)
     else:
         w = phase_wrenches(m, q, Rv, "ss", min(max((t - t_ds) / t_ss, 0.0), 1.0))
-    c, s = math.cos(m.slope), math.sin(m.slope)
-    rot = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])  # slope -> world
+    # slope frame -> world as the snapshot draws it: slope_to_world(slope) @ p + offset
+    c, s = math.cos(snapshot.slope), math.sin(snapshot.slope)
+    rot = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+    offset = np.zeros(3) if getattr(snapshot, "offset", None) is None else snapshot.offset
 
     def world(v: np.ndarray) -> np.ndarray:
         return rot @ v[0]
 
     def cop(c2: np.ndarray, foot: np.ndarray) -> np.ndarray:
         p = c2[0] if np.all(np.isfinite(c2[0])) else foot
-        return rot @ np.array([p[0], p[1], 0.0])
+        return rot @ np.array([p[0], p[1], 0.0]) + offset
 
     return {"grf_stance": world(w.grf_stance), "grf_swing": world(w.grf_swing),
             "cop_stance": cop(w.cop_stance, q[4:6]), "cop_swing": cop(w.cop_swing, q[0:2]),

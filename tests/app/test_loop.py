@@ -86,10 +86,13 @@ def test_preset_sets_its_size_and_walks():
     assert loop.walker.parameters.body.h1 == pytest.approx(0.52)
 
 
-def test_scenario_builds_a_new_walker_and_timing_sliders_leave_it():
+def test_scenario_is_taken_at_the_next_stride_and_timing_sliders_leave_it():
     loop = WalkLoop(Settings(speed=0.8), pose=False)
+    walker = loop.walker
     loop.request(scenario="pseudo_passive")
     loop.step(1 / 60)
+    run(loop, 1.0)  # the switch happens at the next stride start
+    assert loop.walker is walker  # the same walker: switched, not rebuilt
     assert loop.walker.gait.name == "pseudo_passive"
     T = loop.walker.gait.t_stride
     assert loop.settings.step_frequency == pytest.approx(1 / T, abs=0.006)
@@ -98,9 +101,49 @@ def test_scenario_builds_a_new_walker_and_timing_sliders_leave_it():
     assert not loop.walker.fallen
     loop.request(step_frequency=1.8)
     loop.step(1 / 60)
+    run(loop, 1.5)
     assert loop.settings.scenario == "custom"
     assert loop.gui_sync["scenario"] == "custom"
     assert loop.walker.gait.name == "periodic"
+
+
+@pytest.mark.parametrize("name", ["pseudo_passive", "stage_walking", "cop_modulation",
+                                  "lip_like"])
+def test_switching_scenarios_never_makes_the_skeleton_jump(name):
+    """Into a scenario from a walk on the other foot, and out again: no joint moves
+    more than a fast frame (a rebuilt walker would swap the legs: 0.75 m)."""
+    loop = WalkLoop()
+    frame = None
+    for _ in range(70):  # into a left-stance stride
+        frame = loop.step(1 / 60)
+    prev = frame.pose.joints
+    worst = 0.0
+    for request in ({"scenario": name}, {"scenario": "custom"}):
+        loop.request(**request)
+        for _ in range(300):
+            frame = loop.step(1 / 60)
+            assert not frame.fallen
+            now = frame.pose.joints
+            worst = max(worst, max(float(np.linalg.norm(now[k] - prev[k])) for k in now))
+            prev = now
+    assert worst < 0.12  # [m]; a walking frame moves the swing foot ~0.06 m
+
+
+def test_slope_change_keeps_the_skeleton_in_place_far_from_the_origin():
+    loop = WalkLoop()
+    frame = None
+    for _ in range(600):  # 10 m from the world origin
+        frame = loop.step(1 / 60)
+    prev = frame.pose.joints
+    loop.request(slope=12.0)
+    worst = 0.0
+    for _ in range(600):
+        frame = loop.step(1 / 60)
+        now = frame.pose.joints
+        worst = max(worst, max(float(np.linalg.norm(now[k] - prev[k])) for k in now))
+        prev = now
+    assert loop.walker.model.slope == pytest.approx(math.radians(12.0))
+    assert worst < 0.12  # tilting about the origin would move it ~0.7 m per stride
 
 
 def test_push_starts_at_the_requested_phase_and_is_reported():
@@ -230,11 +273,10 @@ def test_any_slider_combination_gives_finite_readouts(mass, height, speed, freq,
 def test_rebuilding_the_walker_keeps_its_place():
     loop = WalkLoop(Settings(speed=0.8), pose=False)
     run(loop, 3.0)
-    x = loop.walker.q[4]
     loop.request(scenario="stage_walking")
-    frame = loop.step(1 / 60)
+    run(loop, 1.0)
     assert loop.walker.gait.name == "stage_walking"
-    assert abs(frame.snapshot.q[4] - x) < 1e-9
+    x = loop.walker.q[4]
     loop.request_reset()
     frame = loop.step(1 / 60)
     assert abs(frame.snapshot.q[4] - x) < 1e-9
