@@ -193,8 +193,13 @@ class WalkLoop:
                 cur.step_frequency * math.sqrt(cur.height / req.height), 2))
         if req.preset != "human" and "preset" in pending:
             from app.settings import PRESET_SIZE
+            if cur.preset == "human":  # remember the user's human to come back to
+                self._human_size = (cur.mass, cur.height, cur.step_frequency)
             m, h = PRESET_SIZE[req.preset]
             req = req.with_(mass=m, height=h)
+        elif req.preset == "human" and cur.preset != "human" and "preset" in pending:
+            m, h, f = getattr(self, "_human_size", (req.mass, req.height, req.step_frequency))
+            req = req.with_(mass=m, height=h, step_frequency=f)
         if req.scenario != "custom" and cur.scenario == req.scenario and (
                 {"step_frequency", "double_support", "natural_width", "step_width"}
                 & set(pending)):

@@ -314,3 +314,14 @@ def test_a_failing_intermediate_gait_does_not_stop_the_loop():
     for _ in range(90):
         frame = loop.step(1 / 30)
         assert np.all(np.isfinite(frame.snapshot.q))
+
+
+def test_back_to_the_human_preset_restores_the_users_size():
+    loop = WalkLoop(Settings(mass=85.0, height=1.85, step_frequency=1.6), pose=False)
+    loop.request(preset="ijrr_kid")
+    loop.step(1 / 60)
+    assert (loop.settings.mass, loop.settings.height) == (30.0, 1.0)
+    loop.request(preset="human")
+    loop.step(1 / 60)
+    assert (loop.settings.mass, loop.settings.height) == (85.0, 1.85)
+    assert loop.settings.step_frequency == pytest.approx(1.6)
