@@ -45,6 +45,7 @@ with the authority the remaining stride has, so recovery starts at once.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -369,40 +370,43 @@ def _step_limited_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.nda
     return z
 
 
-def _box_qp(H: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """``argmin z' H z / 2 - f' z`` with ``lo <= z <= hi`` (``H`` positive definite) by the
-    same active-set passes as ``_box_lstsq``; exact when no bound is active."""
-    n = len(f)
-    x = np.linalg.solve(H, f)
-    fixed = np.zeros(n, dtype=bool)
+def _box_active_set(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], lo: np.ndarray,
+                    hi: np.ndarray) -> np.ndarray:
+    """Box-constrained minimiser by a few active-set passes (small, exact when no bound is
+    active): ``solve(rest, x)`` minimises over ``x[rest]`` with the other entries held;
+    entries that leave the box are clipped and held from then on."""
+    n = len(lo)
+    rest = np.ones(n, dtype=bool)
+    x = solve(rest, np.zeros(n))
     for _ in range(n):
-        viol = ~fixed & ((x < lo - 1e-12) | (x > hi + 1e-12))
+        viol = rest & ((x < lo - 1e-12) | (x > hi + 1e-12))
         if not viol.any():
             break
         x[viol] = np.clip(x[viol], lo[viol], hi[viol])
-        fixed |= viol
-        if fixed.all():
+        rest &= ~viol
+        if not rest.any():
             break
-        rest = ~fixed
-        x[rest] = np.linalg.solve(H[np.ix_(rest, rest)],
-                                  f[rest] - H[np.ix_(rest, fixed)] @ x[fixed])
+        x[rest] = solve(rest, x)
     return x
+
+
+def _box_qp(H: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``argmin z' H z / 2 - f' z`` with ``lo <= z <= hi`` (``H`` positive definite)."""
+
+    def solve(rest: np.ndarray, x: np.ndarray) -> np.ndarray:
+        if rest.all():
+            return np.linalg.solve(H, f)
+        held = ~rest
+        return np.linalg.solve(H[np.ix_(rest, rest)], f[rest] - H[np.ix_(rest, held)] @ x[held])
+
+    return _box_active_set(solve, lo, hi)
 
 
 def _box_lstsq(M: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """``argmin |M x - r|`` with ``lo <= x <= hi`` by a few active-set passes (small, exact
-    when no bound is active)."""
-    n = M.shape[1]
-    x = np.linalg.lstsq(M, r, rcond=None)[0]
-    fixed = np.zeros(n, dtype=bool)
-    for _ in range(n):
-        viol = ~fixed & ((x < lo - 1e-12) | (x > hi + 1e-12))
-        if not viol.any():
-            break
-        x[viol] = np.clip(x[viol], lo[viol], hi[viol])
-        fixed |= viol
-        if fixed.all():
-            break
-        rest = ~fixed
-        x[rest] = np.linalg.lstsq(M[:, rest], r - M[:, fixed] @ x[fixed], rcond=None)[0]
-    return x
+    """``argmin |M x - r|`` with ``lo <= x <= hi``."""
+
+    def solve(rest: np.ndarray, x: np.ndarray) -> np.ndarray:
+        held = ~rest
+        return np.linalg.lstsq(M[:, rest], r - M[:, held] @ x[held], rcond=None)[0]
+
+    return _box_active_set(solve, lo, hi)

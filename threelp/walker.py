@@ -121,6 +121,21 @@ class Snapshot:
         return "double" if self.stride_time < self.t_ds else "single"
 
 
+def contact_inputs(R: np.ndarray, t: float, t_ds: float, t_ss: float, N: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Swing-hip and stance-ankle torques ``[sag, lat]`` [N m] at stride time ``t`` [s] and
+    the CoP offsets [m] of the stance and trailing feet from their foot points, for inputs
+    ``R`` (current frame) and normal load ``N`` [N]: CoP = ankle moment / N, ``x = M_(-y) /
+    N``, ``y = M_x / N``; in double support the trailing foot keeps the previous stride's
+    end moment (mirrored), after it its offset is zero."""
+    s = max(t - t_ds, 0.0) / t_ss
+    ankle = R[2:4] + s * R[6:8]
+    hip = R[0:2] + s * R[4:6]
+    if t < t_ds:
+        return hip, ankle, R[2:4] / N, np.array([R[2] + R[6], -(R[3] + R[7])]) / N
+    return hip, ankle, ankle / N, np.zeros(2)
+
+
 def slope_to_world(slope: float) -> np.ndarray:
     """Rotation from the slope frame (x up the slope, z normal) to the world (z up)."""
     c, s = math.cos(slope), math.sin(slope)
@@ -276,17 +291,7 @@ class Walker:
         g, m = self.gait, self.model
         drawn_slope, drawn_offset = self._drawn_slope()
         R = self._inputs()
-        N = m.normal_load
-        s = max(self.t - g.t_ds, 0.0) / g.t_ss
-        ankle = R[2:4] + s * R[6:8]
-        hip = R[0:2] + s * R[4:6]
-        if self.t < g.t_ds:
-            cop3 = R[2:4] / N
-            cop2 = np.array([R[2] + R[6], -(R[3] + R[7])]) / N
-        else:
-            cop3 = ankle / N
-            cop2 = np.zeros(2)
-        # CoP offset = ankle moment / normal load: x = M_(-y) / N, y = M_x / N
+        hip, ankle, cop3, cop2 = contact_inputs(R, self.t, g.t_ds, g.t_ss, m.normal_load)
         return Snapshot(q=self.q.copy(), d=self.d, stride_time=self.t, t_ds=g.t_ds,
                         t_ss=g.t_ss, slope=drawn_slope, torso_angle=self._drawn_torso(),
                         body=m.body,

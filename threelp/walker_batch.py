@@ -27,7 +27,7 @@ from threelp.control import mirror_R
 from threelp.errors import ParameterError, check_range
 from threelp.flow import PhaseFlow, stride_flow
 from threelp.gait import Gait
-from threelp.walker import GaitParameters, Snapshot, slope_to_world
+from threelp.walker import GaitParameters, Snapshot, contact_inputs, slope_to_world
 
 __all__ = ["WalkerBatch"]
 
@@ -227,15 +227,8 @@ class WalkerBatch:
             o = self._orbits[self.kind[i]]
             g, m = o.gait, o.gait.model
             R = g.R.copy() if self.d[i] == 1 else mirror_R(g.R)
-            N = m.normal_load
             t = float(self.t[i])
-            s = max(t - g.t_ds, 0.0) / g.t_ss
-            ankle = R[2:4] + s * R[6:8]
-            hip = R[0:2] + s * R[4:6]
-            if t < g.t_ds:
-                cop3, cop2 = R[2:4] / N, np.array([R[2] + R[6], -(R[3] + R[7])]) / N
-            else:
-                cop3, cop2 = ankle / N, np.zeros(2)
+            hip, ankle, cop3, cop2 = contact_inputs(R, t, g.t_ds, g.t_ss, m.normal_load)
             q = self.q[i].copy()
             out.append(Snapshot(q=q, d=int(self.d[i]), stride_time=t, t_ds=g.t_ds,
                                 t_ss=g.t_ss, slope=m.slope, torso_angle=m.torso_angle,
