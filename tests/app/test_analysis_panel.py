@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import socket
 import time
 from collections.abc import Iterator
 
@@ -14,21 +13,6 @@ import viser
 from app.panels.analysis import AnalysisPanel, PlotData, singular_value_plot
 from threelp.symmetry import relaxed_stride_time
 from threelp.walker import GaitParameters
-
-
-def _free_port() -> int:
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-@pytest.fixture(scope="module")
-def server() -> Iterator[viser.ViserServer]:
-    srv = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
-    yield srv
-    srv.stop()
 
 
 @pytest.fixture

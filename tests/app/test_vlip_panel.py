@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import socket
 import statistics
 import threading
 import time
@@ -18,19 +17,6 @@ from app.panels.vlip import VlipPanel  # noqa: E402
 from threelp.vlip import lambda_L, periodic_orbit, return_map_eigenvalues  # noqa: E402
 
 FRAME = 1.0 / 60.0
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-@pytest.fixture(scope="module")
-def server() -> Iterator[viser.ViserServer]:
-    srv = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
-    yield srv
-    srv.stop()
 
 
 @pytest.fixture
