@@ -18,10 +18,12 @@ swing foot so the next stride starts near its orbit in the yawed frame
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from threelp.control import _FREE, LIMIT_TOLERANCE, M_HAT, NEAR
 from threelp.stepping import _AHEAD, _SIDE, FEET_MARGIN
@@ -67,9 +69,14 @@ class TurnMaps:
         h1, grav = g.model.body.h1, g.model.gravity
         self.Q = np.diag([1 / h1**2] * 4 + [1 / (h1 * grav)] * 2)
         self.R = np.diag(ctrl.input_weights[list(_FREE)])
-        # the swing foot's side of the stance foot along single support (SIDE_SAMPLES),
-        # affine in E and dU, where the feet overlap sagittally on the gait
-        pl = ctrl.planner
+        self._init_sides(ctrl)
+        self._init_closed_form()
+        self._cache: OrderedDict[float, tuple[np.ndarray, ...]] = OrderedDict()
+
+    def _init_sides(self, ctrl: TimeProjection) -> None:
+        """The swing foot's side of the stance foot along single support (SIDE_SAMPLES),
+        affine in E and dU, where the feet overlap sagittally on the gait."""
+        g, pl = ctrl.gait, ctrl.planner
         ybar = np.concatenate([g.Q0, g.R, [1.0]])
         side0, side_E, side_U, ahead = [], [], [], []
         for t in g.t_ds + g.t_ss * np.arange(1, SIDE_SAMPLES + 1) / SIDE_SAMPLES:
@@ -85,12 +92,49 @@ class TurnMaps:
         near = self.side0[self.overlap[:len(self.side0)]]
         self.side_max = min(-(pl.w_min + 2 * FEET_MARGIN),
                             float(near.max()) if near.size else -np.inf)
-        self._cache: OrderedDict[float, tuple[np.ndarray, ...]] = OrderedDict()
+
+    def _init_closed_form(self) -> None:
+        """``maps`` and the cycle's KKT system in closed form in ``(cos a, sin a)``.
+
+        ``landing_map(a) = P_0 + cos(a) P_c + sin(a) P_s`` (its entries are ``cos a``,
+        ``sin a`` and ``1 - cos a`` times 0 or +-1), so every map of a yawed landing is
+        ``K_0 + cos(a) K_c + sin(a) K_s`` with ``K_k = L P_k [AM  B8  end  AM + B8 N_E
+        B8 N_u]`` (6 x 27, ``L end`` taken off the constant term of ``c_a``).  The KKT
+        matrix of ``_cycle`` is assembled once with the cost and the side rows; a yaw
+        only writes its stride maps into the constraint rows."""
+        P = [landing_map(x) for x in (0.0, math.pi, 0.5 * math.pi)]
+        P0 = np.rint(0.5 * (P[0] + P[1]))  # integer entries: exact
+        terms = (P0, np.rint(0.5 * (P[0] - P[1])), np.rint(P[2] - P0))
+        G = np.hstack([self.AM, self.B8, self.end[:, None], self.AM + self.B8 @ self.N_E,
+                       self.B8 @ self.N_u])
+        self._K = np.array([self.L @ Pk @ G for Pk in terms])  # (3, 6, 27)
+        self._K[0, :, 14] -= self.Lend
+        n = len(self.side0)
+        S = np.zeros((2 * n, 24))  # the swing foot's side along both strides: s0 + S z
+        for k in range(2):
+            S[k * n:(k + 1) * n, 12 * k:12 * k + 6] = self.side_E + self.side_U @ self.N_E
+            S[k * n:(k + 1) * n, 12 * k + 6:12 * k + 12] = self.side_U @ self.N_u
+        self._S, self._s0 = S, np.tile(self.side0, 2)
+        kkt = np.zeros((36 + 2 * n, 36 + 2 * n))  # [z (24), cycle (12), sides (2 n)]
+        for k, W in enumerate((self.Q, self.R, self.Q, self.R)):
+            kkt[6 * k:6 * k + 6, 6 * k:6 * k + 6] = 2.0 * W
+        kkt[36:, :24], kkt[:24, 36:] = S, S.T
+        I6 = np.eye(6)
+        kkt[24:30, 12:18] = kkt[30:36, 0:6] = -I6  # E_b = F_a(E_a, u_a), E_a = F_b(..)
+        kkt[12:18, 24:30] = kkt[0:6, 30:36] = -I6
+        self._kkt = kkt
+        self._rhs = np.concatenate([np.zeros(24), np.zeros(12), self.side_max - self._s0])
+
+    def _terms(self, a: float) -> np.ndarray:
+        """``K_0 + cos(a) K_c + sin(a) K_s`` (6, 27): ``[A_a  B_a  c_a  F_E  F_u]``."""
+        K = self._K
+        return K[0] + math.cos(a) * K[1] + math.sin(a) * K[2]
 
     def maps(self, a: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(A_a (6, 6), B_a (6, 8), c_a (6))``."""
-        La = self.L @ landing_map(a)
-        return La @ self.AM, La @ self.B8, La @ self.end - self.Lend
+        """``(A_a (6, 6), B_a (6, 8), c_a (6))``: ``L landing_map(a)`` applied to the
+        stride map, in closed form (``_init_closed_form``)."""
+        X = self._terms(a)
+        return X[:, 0:6], X[:, 6:14], X[:, 14]
 
     def reference(self, a: float) -> tuple[np.ndarray, ...]:
         """``(E_a, dU_a, A_a, B_a, c_a)``: the stride-start error and correction of the
@@ -110,36 +154,39 @@ class TurnMaps:
         and the swing foot passing the stance foot a foot width (and a margin) beside it
         (active set: the most violated swing sample of each stride held on its bound
         until none is violated; each pass one KKT solve)."""
-        F = []
-        for s in (a, -a):
-            A, B, c = self.maps(s)
-            F.append((A + B @ self.N_E, B @ self.N_u, c))
-        Z, I6 = np.zeros((6, 6)), np.eye(6)
-        C = np.block([[F[0][0], F[0][1], -I6, Z], [-I6, Z, F[1][0], F[1][1]]])
-        d = -np.concatenate([F[0][2], F[1][2]])
-        H = np.zeros((24, 24))
-        for k, W in enumerate((self.Q, self.R, self.Q, self.R)):
-            H[6 * k:6 * k + 6, 6 * k:6 * k + 6] = 2.0 * W
-        # the swing foot's side along both strides, affine in z: side = s0 + S z
-        S = np.zeros((2 * len(self.side0), 24))
-        n = len(self.side0)
-        for k in range(2):
-            S[k * n:(k + 1) * n, 12 * k:12 * k + 6] = self.side_E + self.side_U @ self.N_E
-            S[k * n:(k + 1) * n, 12 * k + 6:12 * k + 12] = self.side_U @ self.N_u
-        s0 = np.tile(self.side0, 2)
+        Xa, Xb = self._terms(a), self._terms(-a)
+        kkt, rhs = self._kkt.copy(), self._rhs.copy()
+        for r, X in ((24, Xa), (30, Xb)):  # F = (A + B N_E) E + B N_u u + c
+            col = 0 if r == 24 else 12
+            kkt[r:r + 6, col:col + 6], kkt[r:r + 6, col + 6:col + 12] = X[:, 15:21], \
+                X[:, 21:27]
+            kkt[col:col + 6, r:r + 6], kkt[col + 6:col + 12, r:r + 6] = X[:, 15:21].T, \
+                X[:, 21:27].T
+            rhs[r:r + 6] = -X[:, 14]
+        # the cycle's KKT system factored once; a held set h of side rows then costs the
+        # responses Y_h to their multipliers and their Schur complement (bordered KKT):
+        # z = z0 - Y_h l,  S_h Y_h l = S_h z0 - b_h
+        lu = lu_factor(kkt[:36, :36], check_finite=False)
+        z0 = lu_solve(lu, rhs[:36], check_finite=False)[:24]
+        S, s0, n, b = self._S, self._s0, len(self.side0), rhs[36:]
         held: list[int] = []
-        for _ in range(2 * len(self.side0)):
-            Ck = np.vstack([C, S[held]])
-            dk = np.concatenate([d, self.side_max - s0[held]])
-            m = len(dk)
-            KKT = np.block([[H, Ck.T], [Ck, np.zeros((m, m))]])
-            z = np.linalg.lstsq(KKT, np.concatenate([np.zeros(24), dk]), rcond=None)[0][:24]
+        Yh = np.zeros((24, 0))
+        z = z0
+        for _ in range(2 * n):
             over = (s0 + S @ z - self.side_max) * self.overlap
             new = [k * n + int(np.argmax(over[k * n:(k + 1) * n])) for k in range(2)
                    if over[k * n:(k + 1) * n].max() > 1e-9]
             if not new:
                 break
             held += new
+            Y = lu_solve(lu, kkt[:36, [36 + k for k in new]], check_finite=False)[:24]
+            Yh = np.hstack([Yh, Y])
+            Sh = S[held]
+            try:
+                lam = np.linalg.solve(Sh @ Yh, Sh @ z0 - b[held])
+            except np.linalg.LinAlgError:  # a held row repeated: the least-squares one
+                lam = np.linalg.lstsq(Sh @ Yh, Sh @ z0 - b[held], rcond=None)[0]
+            z = z0 - Yh @ lam
         E1, u1, E2, u2 = z[0:6], z[6:12], z[12:18], z[18:24]
         return ((E1, self.N_E @ E1 + self.N_u @ u1), (E2, self.N_E @ E2 + self.N_u @ u2))
 
