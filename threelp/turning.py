@@ -23,7 +23,7 @@ from collections import OrderedDict
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg.lapack import dgetrf, dgetrs
 
 from threelp.control import _FREE, LIMIT_TOLERANCE, M_HAT, NEAR
 from threelp.stepping import _AHEAD, _SIDE, FEET_MARGIN
@@ -166,8 +166,10 @@ class TurnMaps:
         # the cycle's KKT system factored once; a held set h of side rows then costs the
         # responses Y_h to their multipliers and their Schur complement (bordered KKT):
         # z = z0 - Y_h l,  S_h Y_h l = S_h z0 - b_h
-        lu = lu_factor(kkt[:36, :36], check_finite=False)
-        z0 = lu_solve(lu, rhs[:36], check_finite=False)[:24]
+        lu, piv, info = dgetrf(kkt[:36, :36])  # LAPACK directly: a few us, not tens
+        if info != 0:
+            raise np.linalg.LinAlgError(f"turning-orbit KKT matrix singular at yaw {a}")
+        z0 = dgetrs(lu, piv, rhs[:36])[0][:24]
         S, s0, n, b = self._S, self._s0, len(self.side0), rhs[36:]
         held: list[int] = []
         Yh = np.zeros((24, 0))
@@ -179,7 +181,7 @@ class TurnMaps:
             if not new:
                 break
             held += new
-            Y = lu_solve(lu, kkt[:36, [36 + k for k in new]], check_finite=False)[:24]
+            Y = dgetrs(lu, piv, kkt[:36, [36 + k for k in new]])[0][:24]
             Yh = np.hstack([Yh, Y])
             Sh = S[held]
             try:
