@@ -1,7 +1,15 @@
 """Turning (issue 17): ``Walker.advance(1/60)`` while turning at a constant rate and while
 following a 2 m circle and a 10 m square, against straight walking timed in the same run
 (target 50 us a frame); the following frames' 99th percentile shows the landings where a
-new turn's orbit is solved."""
+new turn's orbit is solved.
+
+A route that keeps changing its turn (entering a 2 m circle from a straight walk, the
+corners of a 10 m square, a figure eight of 2 m loops), each on a fresh walker: every
+landing asks for a yaw not seen before, so each solves its turning orbit
+(``threelp.turning``, closed form, one KKT factorization a yaw); reported: the frames'
+median, 99th percentile and worst, as ratios to the straight frame of the same run (the
+worst includes each fresh controller's first turning frame, which builds its planner and
+turning maps once)."""
 
 from __future__ import annotations
 
@@ -48,3 +56,22 @@ def benchmarks(h: Harness) -> None:
                  target=50e-6, baseline_name="straight", baseline_seconds=t_straight,
                  note=f"(99th percentile {1e6 * np.percentile(t, 99):.0f} us, "
                       f"max {1e6 * t.max():.0f} us)")
+
+    th2 = np.linspace(0.0, 2.0 * math.pi, 200, endpoint=False)
+    eight = np.r_[np.c_[2.0 * np.sin(th2), 2.0 * (1.0 - np.cos(th2))],
+                  np.c_[2.0 * np.sin(th2), -2.0 * (1.0 - np.cos(th2))]]
+    entry = circle + np.array([3.0, 0.0])  # 3 m ahead: walked straight to, then entered
+    frames = []
+    for path, closed in ((np.vstack([[[0.0, 0.0]], entry]), False), (square, True),
+                         (eight, True)):
+        w = Walker.from_parameters(GaitParameters())
+        w.follow(path, closed=closed)
+        frames.append(_frames(w, 2400))  # 40 s each
+        assert not w.fallen
+    t = np.concatenate(frames)
+    for label, value in (("median", np.median(t)), ("99th percentile", np.percentile(t, 99)),
+                         ("worst", t.max())):
+        h.record(f"Walker.advance(1/60), changing turns (circle entry, square, eight): "
+                 f"{label}", float(value), baseline_name="straight",
+                 baseline_seconds=t_straight,
+                 note=f"({1e6 * float(value):.0f} us over {t.size} frames)")
