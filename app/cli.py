@@ -2,13 +2,16 @@
 
     walk3lp [serve] [--host 127.0.0.1] [--port 8080] [--fps 60] [settings...]
     walk3lp export --seconds 10 --fps 60 --speed 1.2 [settings...] --out walk.glb
+    walk3lp export --route circle --route-size 2 --seconds 20 --out circle.glb
 
 ``serve`` starts the viser web app and prints its URL; the settings flags set the initial
 slider values.  ``export`` records a clip offline (faster than real time) with a progress
 bar on stderr: ``.glb`` (glTF binary: the skinned body, or with ``--segments`` one mesh
 per segment), ``.bvh`` (motion capture) or ``.html`` (standalone replay page).  Every value
 is validated: a value outside its range, or a combination with no periodic gait, exits
-with status 2 and a message naming the parameter and its valid range.
+with status 2 and a message naming the parameter and its valid range.  Both commands take
+the GUI's steering, ``--turn-rate`` or a ``--route`` (``app.cli_steering``): the export
+records the turning walk, the app starts with it.
 """
 
 from __future__ import annotations
@@ -18,6 +21,13 @@ import math
 import sys
 from pathlib import Path
 
+from app.cli_steering import (
+    add_steering,
+    limit_notes,
+    steer_changes,
+    steer_from_args,
+    steering_help,
+)
 from app.settings import (
     PRESET_SIZE,
     PRESETS,
@@ -92,8 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="commands:\n  serve   start the web app and print its URL (default)\n"
         "  export  record a clip to .glb (glTF binary) or .html (standalone replay)\n"
         "  dataset make a dataset of labelled clips (walk3lp dataset --help)\n\n"
-        + _settings_help() + "\n\nexamples:\n  walk3lp --port 8080\n"
-        "  walk3lp export --seconds 10 --fps 60 --speed 1.2 --out walk.glb\n\n"
+        + _settings_help() + "\n" + steering_help() + "\n\nexamples:\n  walk3lp --port 8080\n"
+        "  walk3lp export --seconds 10 --fps 60 --speed 1.2 --out walk.glb\n"
+        "  walk3lp export --route circle --route-size 2 --seconds 20 --out circle.glb\n\n"
         "Run 'walk3lp serve --help' or 'walk3lp export --help' for every flag.  Invalid "
         "values exit with status 2 and name the parameter and its range.",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -110,6 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="draw the walker as rigid segments instead of the skinned body "
                        "(half the messages per frame: for many clients or a slow machine)")
     _add_settings(serve)
+    add_steering(serve)
     export = sub.add_parser(
         "export", help="record a clip to .glb, .bvh or .html",
         description="Record a walk offline and write it as a glTF binary (.glb: a skinned "
@@ -125,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help=".glb with one rigid mesh per segment instead of the skinned body")
     export.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_settings(export)
+    add_steering(export)
     from dataset.cli import register as register_dataset  # the dataset package's command
 
     dataset = register_dataset(sub)
@@ -231,6 +244,8 @@ def _export(args: argparse.Namespace) -> int:
     try:
         check_destination(out)  # before any work: a bad path fails in a second
         settings = settings_from_args(args, notes := [])
+        steer = steer_from_args(args)
+        notes += limit_notes(settings, steer)
         check_export(args.seconds, args.fps)
     except (ParameterError, GaitError) as err:
         return _fail("walk3lp export", _describe(err))
@@ -239,11 +254,13 @@ def _export(args: argparse.Namespace) -> int:
     try:
         if suffix == ".glb":
             data = export_glb(settings, args.seconds, args.fps, progress,
-                              skinned=not args.segments)
+                              skinned=not args.segments, steer=steer)
         elif suffix == ".bvh":
-            data = export_bvh(settings, args.seconds, args.fps, progress).encode("ascii")
+            data = export_bvh(settings, args.seconds, args.fps, progress,
+                              steer).encode("ascii")
         else:
-            data = export_html(settings, args.seconds, args.fps, progress).encode("utf-8")
+            data = export_html(settings, args.seconds, args.fps, progress,
+                               steer).encode("utf-8")
         write_atomically(out, data)
     except (ParameterError, GaitError) as err:
         return _fail("walk3lp export", _describe(err))
@@ -258,6 +275,8 @@ def _serve(args: argparse.Namespace) -> int:
         check_range("port", args.port, 0, 65535)
         validate("fps", args.fps)
         settings = settings_from_args(args, notes := [])
+        steer = steer_from_args(args)
+        notes += limit_notes(settings, steer)
     except (ParameterError, GaitError) as err:
         return _fail("walk3lp serve", _describe(err))
     _say("walk3lp serve", notes)
@@ -265,6 +284,8 @@ def _serve(args: argparse.Namespace) -> int:
 
     app = App(host=args.host, port=args.port, fps=args.fps, settings=settings, verbose=False,
               skinned=not args.segments)
+    if steer is not None:  # the Steer folder's own request: applied at the first frame
+        app.requests.steer(**steer_changes(steer))
     if args.port and app.port != args.port:
         print(f"walk3lp: port {args.port} is busy; using {app.port}", flush=True)
     print(f"walk3lp running at {app.url}  (Ctrl+C to stop)", flush=True)
