@@ -294,3 +294,29 @@ def test_the_readme_turning_export_is_a_valid_command():
         args = build_parser().parse_args(cmd.split()[1:])
         assert steer_from_args(args) is not None
         settings_from_args(args)  # the gait exists
+
+
+def test_the_steering_docs_quote_the_codes_numbers():
+    """docs/app.md's steering section states the limits the code has."""
+    from app.scene import FOOTPRINTS
+    from app.steering import TURN_CLICK
+    from threelp.steering import TURN_ACCELERATION, TURN_CHANGE, TURN_STEP, turn_limit
+
+    doc = " ".join((ROOT / "docs" / "app.md").read_text().split())
+    lo, hi = turn_rate_range()
+    T = 1.0 / SPECS["step_frequency"].default
+    g = 9.81
+    for text in (f"`TURN_STEP` = {math.degrees(TURN_STEP):g} deg",
+                 f"`TURN_ACCELERATION` = {TURN_ACCELERATION:g} g",
+                 f"`TURN_CHANGE` = {math.degrees(TURN_CHANGE):g} deg",
+                 f"`TURN_CLICK` = {TURN_CLICK:g} deg/s",
+                 f"`FOLLOW_TIME / 2` = {FOLLOW_TIME / 2:g} s",
+                 f"`FOOTPRINTS` = {FOOTPRINTS}",
+                 f"{lo:g}..{hi:g}",
+                 f"T = {T:.2f} s a step",
+                 f"{turn_limit(1.0, T, g) / T:.2f} rad/s",
+                 f"{math.degrees(turn_limit(2.0, T, g)):.1f} deg a step "
+                 f"({turn_limit(2.0, T, g) / T:.2f} rad/s) at 2 m/s",
+                 f"about {TURN_ACCELERATION * g * T / TURN_STEP:.2f} m/s",
+                 f"{1.0 * T / turn_limit(1.0, T, g):.1f} m at 1 m/s"):
+        assert text in doc, text
