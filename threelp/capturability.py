@@ -7,23 +7,40 @@ so its capture point ``xi = x + xdot / w`` moves as
 
     xi(t) = (xi(0) - p + a / w^2) e^(w t) + p - a / w^2                       (1)
 
-with ``p`` and ``a`` constant.  A stance lasts ``T = t_ds + tau`` (double support counted
-with the new foot: the CoP can move to it at the landing, an optimistic reading of the
-load transfer), ``tau`` in the walker's timing window; the CoP stays in the foot box
+with ``p`` and ``a`` constant.  A stance lasts ``T = t_ds + tau`` (its double support, then
+single support), ``tau`` in the walker's timing window; the CoP stays in the foot box
 ``[p_lo, p_hi]`` around the ankle; a step moves the foot by ``Delta`` inside the step
 limits (sagittal ``+-h1``; lateral the swing foot's own side up to ``0.7 h1`` and across the
 stance foot by at most ``cross`` [m], see ``limits``).
 
-Capture regions (in capture-point offsets from the stance foot, no push): ``C_0`` is the foot
-box (the CoP can hold the capture point there) and
+Double support moves the load: in the 3LP's double support the pelvis pivots on the
+trailing foot at the start and on the leading foot at the end, linearly in time (the rows
+of ``C_X^ds`` interpolate between the feet, DESIGN facts), so the pendulum's CoP ramps from
+the old foot's to the new foot's over ``t_ds``.  With a ramp ``p(t) = p_a + (t / D)(p_b -
+p_a)`` the error ``e = x - p + a / w^2`` still obeys ``e'' = w^2 e`` (``p'' = 0``), with
+``e' = v - (p_b - p_a) / D``, so every stance stays closed form.  On the capture point it
+acts as if a step ``Delta`` were shorter by ``kappa Delta``,
 
-    C_k = union_T [ (c_lo + D_lo - p_lo) e^(-w T) + p_lo,  (c_hi + D_hi - p_hi) e^(-w T) + p_hi ]
+    kappa = w e^(-w D) int_0^D e^(w u) u / D du = 1 - (1 - e^(-w D)) / (w D)   (2)
 
-with ``[c_lo, c_hi] = C_(k-1)`` of the next stance (eq. (1) backwards; the extremes of ``p``
-and ``Delta`` bound the interval); laterally the two feet alternate, so there are two
-families of regions, one per stance side.  The regions grow to a fixed point, the
-infinite-step capture region: outside it no sequence of steps within the limits stops the
-pendulum, inside it some does (for this pendulum the viability kernel of walking).
+(``transfer_loss``): at a landing the capture point is judged by its *effective* offset
+``beta = b + kappa Delta`` from the new foot (``b = xi - foot``), and the step ranges of the
+recursion below shrink by ``1 - kappa``.  Koolen et al.'s model moves the load at the
+landing (``D = 0``, ``kappa = 0``), an optimistic reading of walking with double support
+(``CaptureLimits.transfer = False`` gives it back, for comparison).
+
+Capture regions (in effective capture-point offsets from the stance foot, no push): ``C_0``
+is the foot box (the CoP can hold the capture point there) and
+
+    C_k = union_T [ (c_lo + (1 - kappa) D_lo - p_lo) e^(-w T) + p_lo,
+                    (c_hi + (1 - kappa) D_hi - p_hi) e^(-w T) + p_hi ]
+
+with ``[c_lo, c_hi] = C_(k-1)`` of the next stance (eq. (1) backwards over a stance of ``T``
+with its double support, the extremes of ``p`` and ``Delta`` bounding the interval);
+laterally the two feet alternate, so there are two families of regions, one per stance
+side.  The regions grow to a fixed point, the infinite-step capture region: outside it no
+sequence of steps within the limits stops the pendulum, inside it some does (for this
+pendulum the viability kernel of walking).
 
 ``capture_regions`` gives those intervals; ``reachable`` propagates the interval of capture
 points the pendulum can reach through a push (forward, eq. (1) with the CoP at the box
@@ -44,7 +61,7 @@ from threelp.errors import check_array, check_instance, check_int, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT, Gait
 
 __all__ = ["CROSS", "FOOT_WIDTH", "MIN_SWING", "TIMING_RANGE", "CaptureLimits", "capturable",
-           "capture_regions", "largest_push", "limits", "timing_window"]
+           "capture_regions", "largest_push", "limits", "timing_window", "transfer_loss"]
 
 TIMING_RANGE = (0.5, 1.5)  # single support as a share of the gait's t_ss
 MIN_SWING = 0.2  # [s] quickest swing of an adult (h1 = 0.891 m, g = 9.81); scales sqrt(h1/g)
@@ -80,12 +97,30 @@ class CaptureLimits:
     mass: float
     t_ds: float
     T_nom: float
+    transfer: bool = True  # the load moves over double support (False: at the landing)
+
+    @property
+    def kappa(self) -> float:
+        """The share of a step the double-support load transfer costs (eq. (2))."""
+        return transfer_loss(self.w, self.t_ds) if self.transfer else 0.0
 
 
-def limits(gait: Gait) -> CaptureLimits:
+def transfer_loss(w: float, t_ds: float) -> float:
+    """``kappa = 1 - (1 - e^(-w D)) / (w D)`` (module eq. (2)) for the pendulum rate ``w``
+    [1/s] and a double support of ``D = t_ds`` [s]; 0 without double support."""
+    x = w * t_ds
+    if x < 1e-8:
+        return 0.5 * x
+    return 1.0 - (-math.expm1(-x)) / x
+
+
+def limits(gait: Gait, *, transfer: bool = True) -> CaptureLimits:
     """The capture limits of ``gait``'s body and step limits (the walker's own: timing
-    window, CoP box, step length and width, a crossed landing at most a foot width)."""
+    window, CoP box, step length and width, a crossed landing at most a foot width);
+    ``transfer``: the load moves over the gait's double support (else at the landing,
+    Koolen et al.'s model)."""
     check_instance("gait", gait, Gait)
+    check_instance("transfer", transfer, bool)
     m = gait.model
     from threelp.flow import stride_flow
 
@@ -98,15 +133,17 @@ def limits(gait: Gait) -> CaptureLimits:
     h1 = m.body.h1
     return CaptureLimits(w, gait.t_ds + lo, gait.t_ds + hi, cop, STEP_LENGTH_LIMIT * h1,
                          STEP_WIDTH_LIMIT * h1, CROSS * L, m.body.mass, gait.t_ds,
-                         gait.t_stride)
+                         gait.t_stride, transfer)
 
 
-def _steps(lim: CaptureLimits, axis: int, side: int) -> tuple[float, float]:
+def _steps(lim: CaptureLimits, axis: int, side: int, scale: float = 1.0
+           ) -> tuple[float, float]:
     """Step range ``(D_lo, D_hi)`` [m] of the foot that swings from a stance on ``side``
-    (+1: the right foot stands, the left swings to +y)."""
+    (+1: the right foot stands, the left swings to +y), times ``scale``."""
     if axis == 0:
-        return -lim.step_x, lim.step_x
-    return (-lim.cross, lim.step_y) if side > 0 else (-lim.step_y, lim.cross)
+        return -scale * lim.step_x, scale * lim.step_x
+    return (-scale * lim.cross, scale * lim.step_y) if side > 0 else \
+        (-scale * lim.step_y, scale * lim.cross)
 
 
 def _backward(c: tuple[float, float], d: tuple[float, float], p: np.ndarray, w: float,
@@ -119,8 +156,9 @@ def _backward(c: tuple[float, float], d: tuple[float, float], p: np.ndarray, w: 
 
 def capture_regions(lim: CaptureLimits, steps: int = 40) -> np.ndarray:
     """``(2, 2, 2)``: for axis (x, y) and stance side (right, left) the infinite-step capture
-    interval ``[lo, hi]`` [m] of capture-point offsets from the stance foot (``steps``
-    backward passes; the regions converge geometrically)."""
+    interval ``[lo, hi]`` [m] of effective capture-point offsets ``beta`` from the stance
+    foot at its landing (module docstring; ``steps`` backward passes, the regions converge
+    geometrically)."""
     check_instance("lim", lim, CaptureLimits)
     steps = check_int("steps", steps, 1, 10_000)
     out = np.zeros((2, 2, 2))
@@ -128,118 +166,144 @@ def capture_regions(lim: CaptureLimits, steps: int = 40) -> np.ndarray:
         p = lim.cop[axis]
         C = {1: (float(p[0]), float(p[1])), -1: (float(p[0]), float(p[1]))}
         for _ in range(steps):
-            C = {side: _backward(C[-side], _steps(lim, axis, side), p, lim.w, lim.T_lo,
-                                 lim.T_hi) for side in (1, -1)}
+            C = {side: _backward(C[-side], _steps(lim, axis, side, 1.0 - lim.kappa), p,
+                                 lim.w, lim.T_lo, lim.T_hi) for side in (1, -1)}
         out[axis, 0], out[axis, 1] = C[1], C[-1]
     return out
 
 
-def _advance(x: np.ndarray, v: np.ndarray, p: np.ndarray, s: float, w: float, dt: float
-             ) -> tuple[np.ndarray, np.ndarray]:
+def _advance(x: np.ndarray, v: np.ndarray, p: np.ndarray, r: np.ndarray, s: float, w: float,
+             dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Affine forms (coefficients over the LP variables, constant last) of the position and
-    velocity after ``dt`` [s] with the CoP form ``p`` and push offset ``s = a / w^2``:
-    ``x' = ch (x - p + s) + sh / w v + p - s``, ``v' = w sh (x - p + s) + ch v``."""
+    velocity after ``dt`` [s] with the CoP form ``p + r t`` (``r`` its rate, zero outside a
+    double support) and push offset ``s = a / w^2``: with ``e = x - p + s``,
+    ``x' = p + r dt - s + ch e + sh / w (v - r)``, ``v' = r + w sh e + ch (v - r)``."""
     ch, sh = math.cosh(w * dt), math.sinh(w * dt)
     e = x - p
     e[-1] += s
-    xn = ch * e + sh / w * v + p
+    u = v - r
+    xn = p + dt * r + ch * e + sh / w * u
     xn[-1] -= s
-    return xn, w * sh * e + ch * v
+    return xn, r + w * sh * e + ch * u
 
 
 def capturable(lim: CaptureLimits, state: np.ndarray, side: int, t_now: float,
                elapsed: float, push: tuple[np.ndarray, float, float], *, steps: int = 4,
-               grid: int = 6) -> bool:
+               grid: int = 6, rear: np.ndarray | None = None) -> bool:
     """Whether some landing times (the first on a ``grid`` of the timing window, the second
     from four durations, the rest the quickest) with CoPs in the feet and footholds in the
     step limits capture the pendulum: ``state`` (2, 2) = CoM position and velocity per axis
     relative to the stance foot on ``side`` at stride time ``t_now`` [s] (``elapsed`` [s]
-    of single support gone), a push ``(force (2,) [N], start, end)`` in the same clock.
+    of single support gone), a push ``(force (2,) [N], start, end)`` in the same clock;
+    ``rear`` (2,) [m]: the trailing foot from the stance foot while the load still moves to
+    the stance foot (``t_now < t_ds``; ``None``: it is on the stance foot).
 
-    Captured: the capture point inside the CoP box of the last foot after ``steps``
-    landings.  Along the way the pelvis stays within ``h1`` (sagittal) and ``0.7 h1``
-    (lateral) of the stance foot at the ends and the middle of every stance and of the push,
-    and every new foot lands within ``h1`` of the CoM (the leg's reach).  A linear program
-    per timing (``scipy.optimize.linprog``)."""
+    Every stance starts with the double support's load transfer (module docstring, unless
+    ``lim.transfer`` is off).  Captured: the capture point inside the CoP box of the last
+    foot after ``steps`` landings.  Along the way the pelvis stays within ``h1``
+    (sagittal) and ``0.7 h1`` (lateral) of the stance foot at the ends and the middle of
+    every stance and of the push, and every new foot lands within ``h1`` of the CoM (the
+    leg's reach).  A linear program per timing (``scipy.optimize.linprog``)."""
     first = [lim.t_ds + tau for tau in np.linspace(lim.T_lo - lim.t_ds, lim.T_hi - lim.t_ds,
                                                    grid) if tau >= elapsed + 0.02]
     if not first:
         first = [lim.t_ds + elapsed + 0.02]
     second = np.linspace(lim.T_lo, lim.T_hi, 4)
+    rear = None if rear is None or t_now >= lim.t_ds or not lim.transfer else rear
     for T0 in first:
         for T1 in second:
-            if _timing_feasible(lim, state, side, t_now, push, T0, T1, steps):
+            if _timing_feasible(lim, state, side, t_now, push, T0, T1, steps, rear):
                 return True
     return False
 
 
+class _Program:
+    """The rows ``A z <= b`` of one timing's linear program."""
+
+    def __init__(self) -> None:
+        self.rows: list[np.ndarray] = []
+        self.rhs: list[float] = []
+
+    def le(self, form: np.ndarray, bound: float) -> None:
+        """``form . [z, 1] <= bound``."""
+        self.rows.append(form[:-1])
+        self.rhs.append(bound - form[-1])
+
+    def box(self, form: np.ndarray, lo: float, hi: float) -> None:
+        self.le(form, hi)
+        self.le(-form, -lo)
+
+
 def _timing_feasible(lim: CaptureLimits, state: np.ndarray, side: int, t_now: float,
                      push: tuple[np.ndarray, float, float], T0: float, T1: float,
-                     steps: int) -> bool:
+                     steps: int, rear: np.ndarray | None) -> bool:
     from scipy.optimize import linprog
 
     landings = [T0, T0 + T1] + [T0 + T1 + k * lim.T_lo for k in range(1, steps - 1)]
-    F, t0, t1 = push
-    n1 = 2 * steps + 1  # per axis: p_0..p_N, f_1..f_N
-    nv = 2 * n1
-    rows, rhs = [], []
-
-    def le(form: np.ndarray, bound: float) -> None:  # form . [vars, 1] <= bound
-        rows.append(form[:-1])
-        rhs.append(bound - form[-1])
-
-    lo_b, hi_b = [], []
+    n1 = 2 * steps + 2  # per axis: the rear foot's CoP, p_0..p_N, f_1..f_N
+    lp = _Program()
     for axis in (0, 1):
-        off = axis * n1
-        unit = np.eye(nv + 1)
-        P = [unit[off + k] for k in range(steps + 1)]
-        Fo = [np.zeros(nv + 1)] + [unit[off + steps + 1 + k] for k in range(steps)]
-        x = np.zeros(nv + 1)
-        v = np.zeros(nv + 1)
-        x[-1], v[-1] = state[0, axis], state[1, axis]
-        limit = (lim.step_x if axis == 0 else lim.step_y) * 0.98
-        a = F[axis] / lim.mass / lim.w ** 2
-        t, s = t_now, side
-        starts = [t_now, *landings]
-        for k in range(steps + 1):
-            foot = Fo[k]
-            # CoP in the foot box
-            le(P[k] - foot, lim.cop[axis][1])
-            le(foot - P[k], -lim.cop[axis][0])
-            end = landings[k] if k < steps else starts[k] + lim.T_nom
-            marks = sorted({t, end, 0.5 * (t + end), *[v_ for v_ in (t0, t1) if t < v_ < end]})
-            for m0, m1 in itertools.pairwise(marks):
-                acting = t0 <= m0 < t1
-                x, v = _advance(x, v, P[k], a if acting else 0.0, lim.w, m1 - m0)
-                le(x - foot, limit)
-                le(foot - x, limit)
-            if k == steps:
-                xi = x + v / lim.w  # captured: the capture point in the last foot's box
-                le(xi - foot, lim.cop[axis][1])
-                le(foot - xi, -lim.cop[axis][0])
-                break
-            nxt = Fo[k + 1]
-            d_lo, d_hi = _steps(lim, axis, s)
-            le(nxt - foot, d_hi)
-            le(foot - nxt, -d_lo)
-            reach = lim.step_x * 0.98  # the new foot within the leg's reach of the CoM
-            le(nxt - x, reach)
-            le(x - nxt, reach)
-            t, s = end, -s
-            # restart the forms at the landing time (x, v continue)
-        lo_b += [None] * n1
-        hi_b += [None] * n1
-    res = linprog(np.zeros(nv), A_ub=np.array(rows), b_ub=np.array(rhs),
-                  bounds=list(zip(lo_b, hi_b, strict=True)), method="highs")
+        _axis_rows(lp, lim, axis, state[:, axis], side, t_now, push, landings,
+                   None if rear is None else float(rear[axis]), axis * n1, 2 * n1)
+    res = linprog(np.zeros(2 * n1), A_ub=np.array(lp.rows), b_ub=np.array(lp.rhs),
+                  bounds=[(None, None)] * (2 * n1), method="highs")
     return res.status == 0
 
 
+def _axis_rows(lp: _Program, lim: CaptureLimits, axis: int, x0: np.ndarray, side: int,
+               t_now: float, push: tuple[np.ndarray, float, float], landings: list[float],
+               rear: float | None, off: int, nv: int) -> None:
+    """One axis's rows: the stances from ``t_now`` through ``len(landings)`` landings."""
+    steps = len(landings)
+    F, t0, t1 = push
+    unit = np.eye(nv + 1)
+    P = [unit[off + 1 + k] for k in range(steps + 1)]
+    Fo = [np.zeros(nv + 1)] + [unit[off + steps + 2 + k] for k in range(steps)]
+    cop = lim.cop[axis]
+    if rear is not None:  # the load still moves from the trailing foot
+        back = unit[nv] * rear
+        lp.box(unit[off] - back, cop[0], cop[1])
+        prev, ds = unit[off], (0.0, lim.t_ds)
+    else:
+        prev, ds = None, None
+    x, v = unit[nv] * x0[0], unit[nv] * x0[1]
+    limit = (lim.step_x if axis == 0 else lim.step_y) * 0.98
+    a = F[axis] / lim.mass / lim.w ** 2
+    t, s = t_now, side
+    starts = [t_now, *landings]
+    for k in range(steps + 1):
+        foot = Fo[k]
+        lp.box(P[k] - foot, cop[0], cop[1])  # CoP in the foot box
+        end = landings[k] if k < steps else starts[k] + lim.T_nom
+        cuts = [c for c in (t0, t1, *(ds or ())) if t < c < end]
+        marks = sorted({t, end, 0.5 * (t + end), *cuts})
+        for m0, m1 in itertools.pairwise(marks):
+            if ds is not None and ds[0] <= m0 < ds[1]:  # the CoP ramps prev -> P[k]
+                rate = (P[k] - prev) / (ds[1] - ds[0])
+                p = prev + (m0 - ds[0]) * rate
+            else:
+                rate, p = np.zeros(nv + 1), P[k]
+            x, v = _advance(x, v, p, rate, a if t0 <= m0 < t1 else 0.0, lim.w, m1 - m0)
+            lp.box(x - foot, -limit, limit)
+        if k == steps:  # captured: the capture point in the last foot's box
+            lp.box(x + v / lim.w - foot, cop[0], cop[1])
+            break
+        nxt = Fo[k + 1]
+        lp.box(nxt - foot, *_steps(lim, axis, s))
+        reach = lim.step_x * 0.98  # the new foot within the leg's reach of the CoM
+        lp.box(nxt - x, -reach, reach)
+        t, s = end, -s
+        prev, ds = P[k], ((end, end + lim.t_ds) if lim.transfer and lim.t_ds > 0 else None)
+
+
 def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: float,
-                 *, high: float | None = None, tol: float = 0.01) -> float:
+                 *, high: float | None = None, tol: float = 0.01, transfer: bool = True
+                 ) -> float:
     """The largest push impulse [N s] along ``direction`` (2,) of ``duration`` [s] starting at
     ``onset`` (share of the stride, 0..1) from ``gait``'s periodic state for which the
     pendulum can still be captured (``capturable``), by bisection on the force to ``tol``
-    of the answer.  ``high`` [N]: the largest force tried (default 10 x weight)."""
+    of the answer.  ``high`` [N]: the largest force tried (default 10 x weight);
+    ``transfer``: the load moves over double support (``limits``)."""
     check_instance("gait", gait, Gait)
     u = check_array("direction", direction, shape=(2,))
     if not np.linalg.norm(u) > 0:
@@ -247,7 +311,7 @@ def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: floa
     u = u / np.linalg.norm(u)
     duration = check_range("duration", duration, 0.0, 5.0, "s", open_low=True)
     onset = check_range("onset", onset, 0.0, 1.0)
-    lim = limits(gait)
+    lim = limits(gait, transfer=transfer)
     t_now = onset * gait.t_stride
     Q = gait.state(t_now)
     b = gait.model.body
@@ -259,7 +323,8 @@ def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: floa
     lo = 0.0
 
     def ok(f: float) -> bool:
-        return capturable(lim, state, 1, t_now, elapsed, (f * u, t_now, t_now + duration))
+        return capturable(lim, state, 1, t_now, elapsed, (f * u, t_now, t_now + duration),
+                          rear=Q[0:2] - Q[4:6])
 
     if not ok(lo):
         return 0.0

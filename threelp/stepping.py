@@ -29,18 +29,17 @@ the swing-hip ramps keep the landing velocity zero), one of two objectives:
   its value on the gait (Khadiv et al.'s DCM offset); plus ``c_tau ((tau - t_ss) /
   t_ss)^2``;
 
-plus ``rho sum max(0, g)^2`` over the soft constraints ``g <= 0`` (scaled by ``h1``)
-sampled along the rest of the stride: the landing step within 99 % of the step length
-and width limits; the feet not closer laterally than a foot width (``0.4`` foot length)
-where they overlap sagittally (the swing leg does not cross through the stance leg); a
-crossed landing (in front of or behind the stance foot) at most ``CROSS`` foot lengths
-across; the pelvis within 98 % of its limits from the stance foot; the swing foot within
-98 % of the leg's reach; the capture point after the landing inside ``CAPTURE_MARGIN`` of
-the pendulum's capture region of the new stance foot, shifted by ``a / w^2`` for a push
-``a`` that goes on.  The CoP box is a stiff soft constraint (the walker clips it exactly).
-All candidates are solved together: a batched semismooth Newton iteration on the active
-constraints (each pass one small linear solve per candidate).  The least cost wins; a
-tie keeps the landing planned so far.
+plus ``rho sum w_i max(0, g_i)^2`` over the soft constraints ``g <= 0`` sampled along the
+rest of the stride (``SAMPLES``; the rows, bounds and weights: ``threelp.step_limits``).
+
+The sagittal position of the landing decides whether the feet may cross (a foot length
+clear of the stance foot), which the convex QP cannot choose by itself; so capture
+stepping solves every landing time three times: free, landing at least a foot length
+ahead of the stance foot, and at least a foot length behind it (a crossover in front
+or behind, where the legs do not collide).  All candidates are solved together: a
+batched semismooth Newton iteration on the active constraints (each pass one small
+linear solve per candidate).  The least cost wins; a tie keeps the landing planned so
+far.
 """
 
 from __future__ import annotations
@@ -49,69 +48,27 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from threelp.capturability import (
-    CROSS,
-    FOOT_WIDTH,
-    MIN_SWING,
-    TIMING_RANGE,
-    capture_regions,
-    limits,
-    timing_window,
-)
+from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.flow import _extend, basis_batch, stride_flow
-from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
+from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, StepLimits
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
     from threelp.control import TimeProjection
-    from threelp.gait import Gait
 
 __all__ = ["MIN_REMAINING", "MIN_SWING", "TIMING_RANGE", "StepPlanner", "timing_window"]
 
 MIN_REMAINING = 0.2  # share of t_ss: the least time left to move a landing
-STEP_MARGIN = 0.99  # landing steps inside 99 % of the limits
-STATE_MARGIN = 0.98  # pelvis and swing foot inside 98 % of their limits
 TIMING_WEIGHT = 1e-3  # c_tau
-PENALTY = 1e6  # rho
 CAPTURE_WEIGHT = 10.0  # c: capture-point offset per h1 against the value norm
-CAPTURE_MARGIN = 0.4  # share of the pendulum's capture region a landing may use
 REGULARIZE = 0.3  # share of the time-projection objective kept in capture stepping
-NOMINAL_MARGIN = 0.01  # [m] a soft limit clears the gait's own values by this
-FEET_MARGIN = 0.005  # [m] the feet are planned this far inside where they collide
 CANDIDATES = 9  # grid points of the landing time
 QP_PASSES = 10  # semismooth Newton passes on the soft constraints' active sets
 LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized objective
-BOX_WEIGHT = 10.0  # the CoP box rows weigh this much more than the other limits
-CROSS_WEIGHT = 100.0  # and the crossed-landing row
-SAMPLES = 5  # constraint samples per candidate (the last is the landing)
+SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
-def _rows(h1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Linear functionals of ``Q`` (12) and their bounds, scaled by ``h1``: along the
-    swing (``C_s <= b_s``) and at the landing only (``C_l <= b_l``)."""
-    def e(i: int) -> np.ndarray:
-        v = np.zeros(12)
-        v[i] = 1.0
-        return v
-
-    pel = STATE_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
-    reach = STATE_MARGIN * STEP_LENGTH_LIMIT * h1
-    step = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
-    Cs = [e(2) - e(4), e(4) - e(2), e(3) - e(5), e(5) - e(3),  # pelvis - stance
-          e(0) - e(2), e(2) - e(0), e(1) - e(3), e(3) - e(1)]  # swing - pelvis
-    bs = [pel[0], pel[0], pel[1], pel[1], reach, reach, reach, reach]
-    Cl = [e(0) - e(4), e(4) - e(0), e(1) - e(5), e(5) - e(1)]  # landing step
-    bl = [step[0], step[0], step[1], step[1]]
-    return (np.array(Cs) / h1, np.array(bs) / h1, np.array(Cl) / h1, np.array(bl) / h1)
-
-
-_SIDE = np.zeros(12)  # -(X2y - X3y): the swing foot on its own side of the stance foot
-_SIDE[1], _SIDE[5] = -1.0, 1.0
-_AHEAD = np.zeros(12)  # X2x - X3x: how far the swing foot is ahead of the stance foot
-_AHEAD[0], _AHEAD[4] = 1.0, -1.0
-
-
-class StepPlanner:
+class StepPlanner(StepLimits):
     """The landing-time and input search of one ``TimeProjection`` (right-stance frame)."""
 
     def __init__(self, ctrl: TimeProjection, next_error: np.ndarray) -> None:
@@ -131,47 +88,9 @@ class StepPlanner:
         self.ds = ctrl.flow.ds
         self.end = g.state(g.t_stride)
         self.L = next_error  # (6, 12): stride-end state -> next stride-start error E
-        h1 = m.body.h1
-        self.Cs, self.bs, self.Cl, self.bl = _rows(h1)
-        self.h1 = h1
-        self.w_min = FOOT_WIDTH * m.body.foot_length  # feet closer than this collide
-        self.clear = m.body.foot_length  # ... unless they are a foot length apart
-        self.cross = CROSS * m.body.foot_length  # a crossed landing at most this far across
-        self.window = timing_window(h1, m.gravity, g.t_ss)
+        self.window = timing_window(m.body.h1, m.gravity, g.t_ss)
         self.r_min = MIN_REMAINING * g.t_ss
-        # after the landing the capture point (pelvis + velocity / w) must stay where the
-        # next steps can still catch it: the infinite-step capture region of the pendulum
-        # (threelp.capturability) of the new stance foot
-        lim = limits(g)
-        w = lim.w
-        regions = capture_regions(lim)[:, 1]  # (axis, [lo, hi]): the left foot stands next
-        self.capture = regions
-        C = np.zeros((4, 12))  # lo <= x1 + x1dot / w - X2 <= hi, per axis
-        for k in range(2):
-            C[2 * k, [2 + k, 8 + k, k]] = [1.0, 1.0 / w, -1.0]
-            C[2 * k + 1] = -C[2 * k]
-        self.Cc = C / h1
-        self.bc = CAPTURE_MARGIN * np.array([regions[0, 1], -regions[0, 0], regions[1, 1],
-                                           -regions[1, 0]]) / h1
-        self.w_lip = w
-        self.mass = m.body.mass
-        self.b_nom = (self.Cc[[0, 2]] * h1) @ self.end  # nominal capture offset at landing
-        self._fit_nominal(g)
-
-    def _fit_nominal(self, g: Gait) -> None:
-        """Loosen the soft limits that the gait itself comes near (a narrow scenario gait, a
-        step at the limit): each bound clears the gait's own values by ``NOMINAL_MARGIN``,
-        so walking on the orbit never counts as being in a limit's way."""
-        single = np.linspace(g.t_ds, g.t_stride, 16)
-        Q = np.array([g.state(float(t)) for t in single])
-        slack = NOMINAL_MARGIN / self.h1
-        self.bs = np.maximum(self.bs, (Q @ self.Cs.T).max(axis=0) + slack)
-        self.bl = np.maximum(self.bl, self.Cl @ self.end + slack)
-        self.bc = np.maximum(self.bc, self.Cc @ self.end + slack)
-        near = np.abs(Q @ _AHEAD) < self.clear
-        if near.any():  # the gait's own feet may pass closer than a foot width
-            self.w_min = min(self.w_min, float((-(Q @ _SIDE))[near].min()) - NOMINAL_MARGIN)
-        self.cross = max(self.cross, float(Q[-1] @ _SIDE) + NOMINAL_MARGIN)
+        self._init_limits(g)
 
     def maps(self, t: float, taus: np.ndarray, samples: int) -> np.ndarray:
         """``Phi`` (n, k, 12, 26) from stride time ``t`` to ``k`` samples evenly spaced up to
@@ -217,6 +136,11 @@ class StepPlanner:
             extra = [v for v in (tau, self.t_ss) if lo <= v <= hi]
             taus = np.unique(np.concatenate([grid, extra]))
         Phi = self.maps(t, taus, SAMPLES)
+        crossing = None
+        if search and not late:  # each landing time also clear ahead and clear behind
+            n = len(taus)
+            taus, Phi = np.tile(taus, 3), np.concatenate([Phi, Phi, Phi])
+            crossing = np.repeat([0.0, 1.0, -1.0], n)
         y0 = np.concatenate([Q, self.R, [1.0]])
         if force is not None:
             y0[20:22] += force  # a push estimated to last until the landing
@@ -226,7 +150,7 @@ class StepPlanner:
         u0, Uz, ok = self._inputs(q0[:, -1], Qu[:, -1], free, S, late, current)
         rows = self._landing_rows(turn, landing)
         z, J, pen = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target, anchor,
-                                force, search, rows)
+                                force, search, rows, crossing)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts
@@ -278,7 +202,8 @@ class StepPlanner:
                S: np.ndarray, rw: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                free: list[int], target: np.ndarray, anchor: np.ndarray,
                force: np.ndarray | None, capture: bool,
-               rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]
+               rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
+               crossing: np.ndarray | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The penalized QPs of all candidates at once (``q0`` (n, k, 12), ``Qu``
         (n, k, 12, 8)): ``(z (n, nz), J (n,), penalty (n,))``."""
@@ -306,9 +231,9 @@ class StepPlanner:
             A1 = np.concatenate([V @ B, np.broadcast_to(RS, (n, *RS.shape))], axis=1)
             b1 = np.concatenate([(target - a) @ V.T,
                                  np.broadcast_to(rw * anchor[free], (n, nz))], axis=1)
-        G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc)
-        ahead = qc @ _AHEAD  # (n, k): swing foot ahead of the stance foot
-        ahead_z = _AHEAD @ qz  # (n, k, nz)
+        G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing)
+        ahead = qc @ AHEAD  # (n, k): swing foot ahead of the stance foot
+        ahead_z = AHEAD @ qz  # (n, k, nz)
         A1t = A1.transpose(0, 2, 1)
         H0 = 2.0 * (A1t @ A1)
         f0 = 2.0 * (A1t @ b1[..., None])
@@ -319,7 +244,7 @@ class StepPlanner:
             """The penalized objective (n,) at ``z`` and the rows enabled there (the
             feet must not cross where they overlap sagittally, a foot length)."""
             en = np.ones(h.shape, dtype=bool)
-            en[:, side] = np.abs(ahead + (ahead_z @ z)[..., 0]) < self.clear
+            en[:, side] = np.abs(ahead + (ahead_z @ z)[..., 0]) < SAMPLE_REACH * self.clear
             v = np.maximum((G @ z)[..., 0] - h, 0.0) * en
             r = (A1 @ z)[..., 0] - b1
             return np.sum(r * r, axis=1) + PENALTY * ((v * v) @ wt), en
@@ -373,38 +298,3 @@ class StepPlanner:
             en = np.where(stay[:, None], en_old, en)
         return z_new, J_new, en
 
-    def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                     force: np.ndarray | None, Cc: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Soft constraints ``G z <= h`` ((n, m, nz), (n, m)) of all candidates, their
-        weights (m,) and the indices of the no-crossing rows (one per sample)."""
-        n, k, _, nz = qz.shape
-        side = _SIDE @ qz  # (n, k, nz)
-        rows = [(self.Cs @ qz).reshape(n, -1, nz), self.Cl @ qz[:, -1], Cc @ qz[:, -1],
-                side[:, -1:] / self.h1, side / self.h1]
-        # a push that goes on shifts the capture region by its equivalent CoP offset a / w^2
-        shift = np.zeros(4) if force is None else \
-            np.repeat(force / (self.mass * self.w_lip ** 2), 2) * np.array([1, -1, 1, -1])
-        bounds = [(self.bs[None, None, :] - qc @ self.Cs.T).reshape(n, -1),
-                  self.bl - qc[:, -1] @ self.Cl.T,
-                  self.bc - qc[:, -1] @ Cc.T - shift / self.h1,
-                  ((self.cross - FEET_MARGIN - qc[:, -1] @ _SIDE) / self.h1)[:, None],
-                  (-(self.w_min + FEET_MARGIN) - qc @ _SIDE) / self.h1]
-        # the CoP box, as stiff soft rows scaled by the box size (the walker clips exactly)
-        fin = np.flatnonzero(np.isfinite(lo) & np.isfinite(hi))
-        if fin.size:
-            span = (hi[fin] - lo[fin])[:, None]
-            I = np.eye(nz)[fin] / span
-            rows.append(np.broadcast_to(np.concatenate([I, -I]), (n, 2 * fin.size, nz)))
-            bounds.append(np.broadcast_to(np.concatenate([hi[fin], -lo[fin]]) /
-                                          np.concatenate([span[:, 0], span[:, 0]]),
-                                          (n, 2 * fin.size)))
-        G = np.concatenate(rows, axis=1)
-        h = np.concatenate(bounds, axis=1)
-        sizes = [r.shape[1] for r in rows]
-        wt = np.ones(G.shape[1])
-        if fin.size:
-            wt[-sizes[-1]:] = BOX_WEIGHT
-        start = sum(sizes[:4])
-        wt[start - 1] = CROSS_WEIGHT  # a landing crossed too far is a collision: a fall
-        return G, h, wt, np.arange(start, start + k)

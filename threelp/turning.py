@@ -26,7 +26,7 @@ import numpy as np
 from scipy.linalg.lapack import dgetrf, dgetrs
 
 from threelp.control import _FREE, LIMIT_TOLERANCE, M_HAT, NEAR
-from threelp.stepping import _AHEAD, _SIDE, FEET_MARGIN
+from threelp.step_limits import AHEAD, FEET_MARGIN, SIDE
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
@@ -81,10 +81,10 @@ class TurnMaps:
         side0, side_E, side_U, ahead = [], [], [], []
         for t in g.t_ds + g.t_ss * np.arange(1, SIDE_SAMPLES + 1) / SIDE_SAMPLES:
             Gt = ctrl.flow._map(float(t))
-            side0.append(_SIDE @ Gt @ ybar)
-            side_E.append(_SIDE @ Gt[:, :12] @ M_HAT)
-            side_U.append(_SIDE @ Gt[:, 12:20])
-            ahead.append(_AHEAD @ Gt @ ybar)
+            side0.append(SIDE @ Gt @ ybar)
+            side_E.append(SIDE @ Gt[:, :12] @ M_HAT)
+            side_U.append(SIDE @ Gt[:, 12:20])
+            ahead.append(AHEAD @ Gt @ ybar)
         self.side0, self.side_E, self.side_U = np.array(side0), np.array(side_E), \
             np.array(side_U)
         self.overlap = np.tile(np.abs(np.array(ahead)) < pl.clear + OVERLAP_SLACK, 2)

@@ -1,0 +1,175 @@
+"""The limits of a step plan as soft constraints (``threelp.stepping``): the rows, their
+bounds and their weights.
+
+Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the stride:
+
+- the landing step within ``STEP_MARGIN`` of the step length and width limits
+  (``threelp.gait``);
+- the pelvis within ``STATE_MARGIN`` of its limits from the stance foot and the swing foot
+  within ``STATE_MARGIN`` of the leg's reach;
+- the feet not closer laterally than a foot width (``FOOT_WIDTH`` foot length) where they
+  overlap sagittally (a foot length), guarded at every sample within ``SAMPLE_REACH`` foot
+  lengths of the stance foot, since between samples the swing foot moves several cm: the
+  swing leg must not pass through the stance leg;
+- a crossed landing (in front of or behind the stance foot) at most ``CROSS`` foot lengths
+  across;
+- the effective capture point after the landing (``threelp.capturability``, the double
+  support's load transfer counted) inside ``CAPTURE_MARGIN`` of the pendulum's capture
+  region of the new stance foot, shifted by ``a / w^2`` for a push ``a`` that goes on;
+- the stance CoP inside the foot (the walker also clips it exactly);
+- for a crossover variant, the landing at least a foot length ahead of (or behind) the
+  stance foot.
+
+The weights rank them: what the walker calls a fall (steps, pelvis, reach, the feet
+colliding) weighs 100, the CoP box 10, the capture region 0.1 (it yields first: missing
+it by a little leaves the next steps to catch up; missing a step limit is a fall).  Every
+bound clears the gait's own values by ``NOMINAL_MARGIN`` (``StepLimits._fit_nominal``), so
+walking on the orbit never meets a limit.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from threelp.capturability import CROSS, FOOT_WIDTH, capture_regions, limits
+from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
+
+if TYPE_CHECKING:
+    from threelp.gait import Gait
+
+__all__ = ["AHEAD", "FEET_MARGIN", "PENALTY", "SAMPLE_REACH", "SIDE", "StepLimits", "limit_rows"]
+
+STEP_MARGIN = 0.99  # landing steps inside 99 % of the limits
+STATE_MARGIN = 0.98  # pelvis and swing foot inside 98 % of their limits
+PENALTY = 1e6  # rho: the weight of a unit (h1) violation squared
+CAPTURE_MARGIN = 0.6  # share of the pendulum's capture region a landing may use
+NOMINAL_MARGIN = 0.01  # [m] a soft limit clears the gait's own values by this
+FEET_MARGIN = 0.005  # [m] the feet are planned this far inside where they collide
+BOX_WEIGHT = 10.0  # the CoP box rows weigh this much more than the other limits
+CROSS_WEIGHT = 100.0  # and the crossed-landing row
+STEP_WEIGHT = 100.0  # the landing step rows: a step beyond the limits is a fall
+STATE_WEIGHT = 100.0  # the pelvis and swing-foot rows: beyond them is a fall
+FEET_WEIGHT = 100.0  # the feet passing through each other is a collision
+CAPTURE_ROW_WEIGHT = 0.1  # the capture-region rows yield first: the next steps catch up
+UNBOUNDED = 1e6  # [m] the bound of a row a candidate does not have
+SAMPLE_REACH = 1.5  # x foot length: swing samples this near the stance foot guard the pass
+
+
+def limit_rows(h1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Linear functionals of ``Q`` (12) and their bounds, scaled by ``h1``: along the
+    swing (``C_s <= b_s``) and at the landing only (``C_l <= b_l``)."""
+    def e(i: int) -> np.ndarray:
+        v = np.zeros(12)
+        v[i] = 1.0
+        return v
+
+    pel = STATE_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
+    reach = STATE_MARGIN * STEP_LENGTH_LIMIT * h1
+    step = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
+    Cs = [e(2) - e(4), e(4) - e(2), e(3) - e(5), e(5) - e(3),  # pelvis - stance
+          e(0) - e(2), e(2) - e(0), e(1) - e(3), e(3) - e(1)]  # swing - pelvis
+    bs = [pel[0], pel[0], pel[1], pel[1], reach, reach, reach, reach]
+    Cl = [e(0) - e(4), e(4) - e(0), e(1) - e(5), e(5) - e(1)]  # landing step
+    bl = [step[0], step[0], step[1], step[1]]
+    return (np.array(Cs) / h1, np.array(bs) / h1, np.array(Cl) / h1, np.array(bl) / h1)
+
+
+SIDE = np.zeros(12)  # -(X2y - X3y): the swing foot on its own side of the stance foot
+SIDE[1], SIDE[5] = -1.0, 1.0
+AHEAD = np.zeros(12)  # X2x - X3x: how far the swing foot is ahead of the stance foot
+AHEAD[0], AHEAD[4] = 1.0, -1.0
+
+
+
+class StepLimits:
+    """The soft limits of a ``StepPlanner`` (a mixin: the planner holds the gait's values)."""
+
+    h1: float
+    end: np.ndarray
+
+    def _init_limits(self, g: Gait) -> None:
+        m = g.model
+        h1 = m.body.h1
+        self.Cs, self.bs, self.Cl, self.bl = limit_rows(h1)
+        self.h1 = h1
+        self.w_min = FOOT_WIDTH * m.body.foot_length  # feet closer than this collide
+        self.clear = m.body.foot_length  # ... unless they are a foot length apart
+        self.cross = CROSS * m.body.foot_length  # a crossed landing at most this far across
+        # after the landing the capture point (pelvis + velocity / w) must stay where the
+        # next steps can still catch it: the infinite-step capture region of the pendulum
+        # (threelp.capturability) of the new stance foot
+        lim = limits(g)
+        w = lim.w
+        regions = capture_regions(lim)[:, 1]  # (axis, [lo, hi]): the left foot stands next
+        self.capture = regions
+        # lo <= x1 + x1dot / w - X2 + kappa (X2 - X3) <= hi per axis: the effective offset
+        # of the capture point from the new foot (the load moves over double support)
+        C = np.zeros((4, 12))
+        kappa = lim.kappa
+        for k in range(2):
+            C[2 * k, [2 + k, 8 + k, k, 4 + k]] = [1.0, 1.0 / w, kappa - 1.0, -kappa]
+            C[2 * k + 1] = -C[2 * k]
+        self.Cc = C / h1
+        self.bc = CAPTURE_MARGIN * np.array([regions[0, 1], -regions[0, 0], regions[1, 1],
+                                           -regions[1, 0]]) / h1
+        self.w_lip = w
+        self.mass = m.body.mass
+        self.b_nom = (self.Cc[[0, 2]] * h1) @ self.end  # nominal capture offset at landing
+        self._fit_nominal(g)
+
+    def _fit_nominal(self, g: Gait) -> None:
+        """Loosen the soft limits that the gait itself comes near (a narrow scenario gait, a
+        step at the limit): each bound clears the gait's own values by ``NOMINAL_MARGIN``,
+        so walking on the orbit never counts as being in a limit's way."""
+        single = np.linspace(g.t_ds, g.t_stride, 16)
+        Q = np.array([g.state(float(t)) for t in single])
+        slack = NOMINAL_MARGIN / self.h1
+        self.bs = np.maximum(self.bs, (Q @ self.Cs.T).max(axis=0) + slack)
+        self.bl = np.maximum(self.bl, self.Cl @ self.end + slack)
+        self.bc = np.maximum(self.bc, self.Cc @ self.end + slack)
+        near = np.abs(Q @ AHEAD) < self.clear
+        if near.any():  # the gait's own feet may pass closer than a foot width
+            self.w_min = min(self.w_min, float((-(Q @ SIDE))[near].min()) - NOMINAL_MARGIN)
+        self.cross = max(self.cross, float(Q[-1] @ SIDE) + NOMINAL_MARGIN)
+
+    def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     force: np.ndarray | None, Cc: np.ndarray,
+                     crossing: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Soft constraints ``G z <= h`` ((n, m, nz), (n, m)) of all candidates, their
+        weights (m,) and the indices of the no-crossing rows (one per sample)."""
+        n, k, _, nz = qz.shape
+        side = SIDE @ qz  # (n, k, nz)
+        rows = [(self.Cs @ qz).reshape(n, -1, nz), self.Cl @ qz[:, -1], Cc @ qz[:, -1],
+                side[:, -1:] / self.h1, side / self.h1]
+        weights = [STATE_WEIGHT, STEP_WEIGHT, CAPTURE_ROW_WEIGHT, CROSS_WEIGHT, FEET_WEIGHT]
+        # a push that goes on shifts the capture region by its equivalent CoP offset a / w^2
+        shift = np.zeros(4) if force is None else \
+            np.repeat(force / (self.mass * self.w_lip ** 2), 2) * np.array([1, -1, 1, -1])
+        bounds = [(self.bs[None, None, :] - qc @ self.Cs.T).reshape(n, -1),
+                  self.bl - qc[:, -1] @ self.Cl.T,
+                  self.bc - qc[:, -1] @ Cc.T - shift / self.h1,
+                  ((self.cross - FEET_MARGIN - qc[:, -1] @ SIDE) / self.h1)[:, None],
+                  (-(self.w_min + FEET_MARGIN) - qc @ SIDE) / self.h1]
+        # the CoP box, as stiff soft rows scaled by the box size (the walker clips exactly)
+        fin = np.flatnonzero(np.isfinite(lo) & np.isfinite(hi))
+        if fin.size:
+            span = (hi[fin] - lo[fin])[:, None]
+            I = np.eye(nz)[fin] / span
+            rows.append(np.broadcast_to(np.concatenate([I, -I]), (n, 2 * fin.size, nz)))
+            bounds.append(np.broadcast_to(np.concatenate([hi[fin], -lo[fin]]) /
+                                          np.concatenate([span[:, 0], span[:, 0]]),
+                                          (n, 2 * fin.size)))
+            weights.append(BOX_WEIGHT)
+        if crossing is not None:  # variants land clear ahead (+1) / behind (-1) of the foot
+            need = np.where(crossing != 0.0, self.clear + FEET_MARGIN, -UNBOUNDED)
+            rows.append(-crossing[:, None, None] * (AHEAD @ qz[:, -1])[:, None] / self.h1)
+            bounds.append(((crossing * (qc[:, -1] @ AHEAD) - need) / self.h1)[:, None])
+            weights.append(FEET_WEIGHT)
+        G = np.concatenate(rows, axis=1)
+        h = np.concatenate(bounds, axis=1)
+        wt = np.concatenate([np.full(r.shape[1], w) for r, w in zip(rows, weights, strict=True)])
+        start = sum(r.shape[1] for r in rows[:4])
+        return G, h, wt, np.arange(start, start + k)
