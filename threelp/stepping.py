@@ -65,6 +65,7 @@ REGULARIZE = 0.3  # share of the time-projection objective kept in capture stepp
 CANDIDATES = 9  # grid points of the landing time
 QP_PASSES = 10  # semismooth Newton passes on the soft constraints' active sets
 LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized objective
+VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
@@ -137,10 +138,12 @@ class StepPlanner(StepLimits):
             taus = np.unique(np.concatenate([grid, extra]))
         Phi = self.maps(t, taus, SAMPLES)
         crossing = None
-        if search and not late:  # each landing time also clear ahead and clear behind
+        if search and not late and VARIANTS:  # each landing time also clear of the foot
             n = len(taus)
-            taus, Phi = np.tile(taus, 3), np.concatenate([Phi, Phi, Phi])
-            crossing = np.repeat([0.0, 1.0, -1.0], n)
+            walk = float(np.sign(self.end @ AHEAD)) or 1.0
+            signs = [0.0] + [walk * v for v in VARIANTS]
+            taus, Phi = np.tile(taus, len(signs)), np.concatenate([Phi] * len(signs))
+            crossing = np.repeat(signs, n)
         y0 = np.concatenate([Q, self.R, [1.0]])
         if force is not None:
             y0[20:22] += force  # a push estimated to last until the landing

@@ -7,22 +7,41 @@ walker walks on for ``strides`` strides.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from threelp.errors import FallError
 from threelp.walker import GaitParameters, Walker
 
-__all__ = ["DIRECTIONS", "ONSETS", "largest_survived", "push_trial"]
+__all__ = ["DIRECTIONS", "ONSETS", "largest_survived", "push_trial", "swing_pass"]
 
 DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0),
               "right": (0.0, -1.0)}
 ONSETS = (0.0, 0.3, 0.6)
 
 
+def swing_pass(w: Walker) -> float | None:
+    """In single support, while the swing foot overlaps the stance foot sagittally (within
+    a foot length), how far [m] its centre is beside the stance foot's on its own side
+    (below a foot width the feet collide; negative: across); else ``None``."""
+    s = w.state
+    if s.phase != "single":
+        return None
+    rel = s.swing_foot[:2] - s.stance_foot[:2]
+    c, si = np.cos(s.heading), np.sin(s.heading)
+    ahead, beside = c * rel[0] + si * rel[1], -si * rel[0] + c * rel[1]
+    if abs(ahead) >= w.model.body.foot_length:
+        return None
+    return float(beside if s.support == "right" else -beside)
+
+
 def push_trial(direction: str, onset: float, force: float, duration: float, *,
-               params: GaitParameters | None = None, strides: int = 12
+               params: GaitParameters | None = None, strides: int = 12,
+               watch: Callable[[Walker], None] | None = None
                ) -> tuple[FallError | None, Walker]:
-    """Push the walker with ``force`` [N] for ``duration`` [s]; the fall (or ``None``)."""
+    """Push the walker with ``force`` [N] for ``duration`` [s]; the fall (or ``None``).
+    ``watch(walker)`` is called after every frame (1/60 s) from the push on."""
     w = Walker.from_parameters(params or GaitParameters())
     T = w.gait.t_stride
     w.advance(2 * T + onset * T)
@@ -31,6 +50,8 @@ def push_trial(direction: str, onset: float, force: float, duration: float, *,
     end = w.stride + strides
     while w.stride < end and not w.fallen:
         w.advance(1 / 60)
+        if watch is not None:
+            watch(w)
     return w.fall, w
 
 

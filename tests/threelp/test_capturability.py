@@ -1,4 +1,5 @@
-"""The capturability bound (Koolen et al. 2012) and the walker against it (issue 14)."""
+"""The capturability bound (Koolen et al. 2012, with the double support's load transfer)
+and the walker against it (issue 14)."""
 
 from __future__ import annotations
 
@@ -6,19 +7,28 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from threelp import GaitParameters
-from threelp.capturability import capturable, capture_regions, largest_push, limits
+from threelp.capturability import (
+    capturable,
+    capture_regions,
+    largest_push,
+    limits,
+    transfer_loss,
+)
 from threelp.errors import ParameterError
 
 GAIT = GaitParameters().gait()
-LIM = limits(GAIT)
+LIM = limits(GAIT, transfer=False)  # Koolen et al.'s model: the load moves at the landing
+RAMP = limits(GAIT)  # the walker's: the load moves over double support
 
 
 def test_sagittal_region_is_koolens_infinite_step_distance() -> None:
-    """Oracle: the fixed point of Koolen's recursion ``d_N = (d_(N-1) + l - p) r + p``,
-    ``d_inf = (p + (l - p) r) / (1 - r)``, ``r = e^(-w T)``, with the quickest stance and
-    the longest step, for the (symmetric) sagittal axis."""
+    """Oracle (instant load transfer): the fixed point of Koolen's recursion
+    ``d_N = (d_(N-1) + l - p) r + p``, ``d_inf = (p + (l - p) r) / (1 - r)``,
+    ``r = e^(-w T)``, with the quickest stance and the longest step, for the (symmetric)
+    sagittal axis."""
     r = math.exp(-LIM.w * LIM.T_lo)
     p = LIM.cop[0][1]
     d_inf = (p + (LIM.step_x - p) * r) / (1 - r)
@@ -45,7 +55,8 @@ def _stop(xi: float, side: int, steps: int) -> bool:
 
 
 def test_lateral_regions_match_a_greedy_capture_simulation() -> None:
-    """Inside the region (by 1 %) the greedy stepper stops; outside (by 1 %) it does not."""
+    """Instant transfer: inside the region (by 1 %) the greedy stepper stops; outside (by
+    1 %) it does not."""
     regions = capture_regions(LIM)
     for k, side in ((0, 1), (1, -1)):
         lo, hi = regions[1, k]
@@ -53,6 +64,85 @@ def test_lateral_regions_match_a_greedy_capture_simulation() -> None:
         assert not _stop(1.01 * hi, side, 40) and not _stop(1.01 * lo, side, 40)
     # the swing foot's own side reaches farther than across the stance foot
     assert regions[1, 0, 1] > -regions[1, 0, 0]
+
+
+def _xi_after(xi: float, p_old: float, p_new: float, T: float) -> float:
+    """Capture point after a stance of ``T`` [s] by numerical integration of
+    ``xi' = w (xi - p(t))``, the CoP ramping from ``p_old`` to ``p_new`` over the double
+    support, then at ``p_new`` (independent of the module's closed forms)."""
+    w, D = RAMP.w, RAMP.t_ds
+
+    def p(t: float) -> float:
+        return p_old + (p_new - p_old) * min(t / D, 1.0)
+
+    sol = solve_ivp(lambda t, x: [w * (x[0] - p(t))], (0.0, T), [xi], rtol=1e-11,
+                    atol=1e-12, max_step=D / 20)
+    return float(sol.y[0, -1])
+
+
+def test_the_load_transfer_costs_kappa_of_the_step() -> None:
+    """Oracle: integrated through its double support, a stance that starts with the capture
+    point ``b`` from the new foot and the old foot ``Delta`` behind ends where a stance with
+    the load on the new foot from the start would end from ``b + kappa Delta``."""
+    kappa = RAMP.kappa
+    assert kappa == pytest.approx(transfer_loss(RAMP.w, RAMP.t_ds))
+    assert 0.05 < kappa < 0.5 * RAMP.w * RAMP.t_ds + 1e-12  # ~ w D / 2 for a short ramp
+    T = RAMP.t_ds + 0.3
+    for b, delta in ((0.1, 0.6), (-0.05, 0.3), (0.2, -0.4)):
+        ramped = _xi_after(b, -delta, 0.0, T)
+        at_once = (b + kappa * delta) * math.exp(RAMP.w * T)
+        assert ramped == pytest.approx(at_once, abs=1e-8)
+    assert transfer_loss(RAMP.w, 0.0) == 0.0
+    assert limits(GAIT, transfer=False).kappa == 0.0
+
+
+def _stop_ramped(beta: float, side: int, steps: int) -> bool:
+    """Independent lateral simulation with the load transfer, by numerical integration:
+    the CoP at the box edge toward the capture point, the quickest stance, each new foot
+    where the capture point is nearest to it at the end of the next double support (that
+    end is affine in the foot: two integrations per CoP side give it), within the step
+    range.  Starts at a landing with the old foot where the new one is (so ``beta = b``);
+    stopped when the capture point is inside the box at the end of a double support."""
+    lo, hi = RAMP.cop[1]
+    D, T = RAMP.t_ds, RAMP.T_lo
+    f, xi, p_old = 0.0, beta, None
+    for _ in range(steps):
+        p_new = f + (hi if xi - f > 0 else lo)
+        xi_ds = _xi_after(xi, p_new if p_old is None else p_old, p_new, D)
+        if lo <= xi_ds - f <= hi:
+            return True
+        end = _xi_after(xi_ds, p_new, p_new, T - D)
+        d_lo, d_hi = (-RAMP.cross, RAMP.step_y) if side > 0 else (-RAMP.step_y, RAMP.cross)
+        best = None
+        for c in (lo, hi):
+            g0 = _xi_after(end, p_new, f + c, D) - f
+            g1 = _xi_after(end, p_new, f + 1.0 + c, D) - (f + 1.0) - g0
+            step = min(max(-g0 / g1, d_lo), d_hi)  # the offset's root, within the range
+            off = abs(g0 + g1 * step)
+            if best is None or off < best[0]:
+                best = (off, step)
+        f, xi, p_old, side = f + best[1], end, p_new, -side
+    return False
+
+
+def test_ramped_lateral_regions_match_an_integrated_capture_simulation() -> None:
+    """With the load transfer: inside the region (by 2 %) the integrated greedy stepper
+    stops; outside (by 2 %) it does not; and the transfer shrinks every region."""
+    regions, instant = capture_regions(RAMP), capture_regions(LIM)
+    for k, side in ((0, 1), (1, -1)):
+        lo, hi = regions[1, k]
+        assert _stop_ramped(0.98 * hi, side, 30) and _stop_ramped(0.98 * lo, side, 30)
+        assert not _stop_ramped(1.02 * hi, side, 30)
+        assert not _stop_ramped(1.02 * lo, side, 30)
+    assert np.all(np.abs(regions) < np.abs(instant))
+
+
+def test_the_load_transfer_lowers_the_bound_in_single_support() -> None:
+    """A push in single support: the transfer only costs (each later step is shorter)."""
+    for direction in ((1.0, 0.0), (0.0, 1.0)):
+        u = np.array(direction)
+        assert largest_push(GAIT, u, 0.2, 0.6) < largest_push(GAIT, u, 0.2, 0.6,
+                                                             transfer=False)
 
 
 def test_the_undisturbed_gait_is_capturable_and_a_huge_push_is_not() -> None:

@@ -9,14 +9,28 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.threelp.push_trials import DIRECTIONS, ONSETS, push_trial
+import threelp
+from tests.threelp.push_trials import DIRECTIONS, ONSETS, push_trial, swing_pass
 from threelp import GaitParameters
+from threelp.capturability import FOOT_WIDTH
 
 WEIGHT = GaitParameters().model().weight
-KNOWN = {("30% x 0.2 s", "right", 0.0): (
-    "pushed toward the stance foot at the start of double support (the load still on the "
-    "other foot) it would need a crossover beyond 0.8 foot length to catch 41 N s: it "
-    "catches 37 N s there, 0.52 of the pendulum's bound of 72 N s")}
+_SIDE = ("pushed toward the stance foot, the swing foot would have to cross over it, and "
+         "the 3LP's swing hip input (a constant and a ramp, the ramp spent on landing at "
+         "rest) gives one lateral path per landing, which cannot go around the stance "
+         "foot; without passing through it (which the walker once did, 16 cm across) it "
+         "side-steps and drifts out")
+KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing note)
+    ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
+    "without a crossover",
+    ("15% x 0.5 s", "right", 0.0): _SIDE + ": 51 N s vs 45 N s, the bound without one",
+    ("10% x 0.5 s", "right", 0.0): _SIDE + " (34 N s, inside the bound without one, 45)",
+    ("30% x 0.2 s", "right", 0.3): _SIDE,
+    ("15% x 0.5 s", "right", 0.3): _SIDE,
+    ("30% x 0.2 s", "right", 0.6): _SIDE,
+    ("10% x 0.5 s", "left", 0.6): "pushed at 60 % of the step toward the swing foot's "
+    "side: the side-stepping drifts out at the 8th stride",
+}
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))
          if (name, d, o) in KNOWN else (name, d, o)
@@ -26,6 +40,18 @@ CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KN
 @pytest.mark.parametrize("push, direction, onset", CASES)
 def test_the_pushes_a_person_catches(push: str, direction: str, onset: float) -> None:
     share, duration = PUSHES[push]
-    fall, w = push_trial(direction, onset, share * WEIGHT, duration, strides=12)
+    passes: list[float] = []
+
+    def watch(walker: threelp.Walker) -> None:
+        gap = swing_pass(walker)
+        if gap is not None:
+            passes.append(gap)
+
+    fall, w = push_trial(direction, onset, share * WEIGHT, duration, strides=12,
+                         watch=watch)
     assert fall is None, fall
     assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
+    # the swing foot never passes through the stance foot: a foot width beside it where
+    # they overlap (the planner's margin 5 mm; measured at 60 Hz, worst 98.4 mm)
+    width = FOOT_WIDTH * w.model.body.foot_length
+    assert min(passes, default=np.inf) > width - 0.005
