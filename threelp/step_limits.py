@@ -15,7 +15,9 @@ Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the
   across;
 - the effective capture point after the landing (``threelp.capturability``, the double
   support's load transfer counted) inside ``CAPTURE_MARGIN`` of the pendulum's capture
-  region of the new stance foot, shifted by ``a / w^2`` for a push ``a`` that goes on;
+  region of the new stance foot when the steps after it side-step (no crossover: the
+  swing can cross only clear of the stance foot, so later crossovers are not counted
+  on), shifted by ``a / w^2`` for a push ``a`` that goes on;
 - the stance CoP inside the foot (the walker also clips it exactly);
 - for a crossover variant, the landing at least a foot length ahead of (or behind) the
   stance foot.
@@ -29,6 +31,7 @@ walking on the orbit never meets a limit.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -100,7 +103,10 @@ class StepLimits:
         # after the landing the capture point (pelvis + velocity / w) must stay where the
         # next steps can still catch it: the infinite-step capture region of the pendulum
         # (threelp.capturability) of the new stance foot
-        lim = limits(g)
+        # the next steps are counted as side-steps (a foot width on their own side): a
+        # crossover is a landing the planner may choose, never one it relies on later,
+        # since the swing can only cross clear of the stance foot (a long step)
+        lim = dataclasses.replace(limits(g), cross=-self.w_min)
         w = lim.w
         regions = capture_regions(lim)[:, 1]  # (axis, [lo, hi]): the left foot stands next
         self.capture = regions

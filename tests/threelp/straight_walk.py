@@ -7,7 +7,11 @@ frame, the state ``q``, the world-frame pelvis, stance and swing feet, the snaps
 offset, slope, single support and swing share, and every 300 frames ``Walker.plan(3)``.
 ``data/straight_walk_5075c38.npy`` is this record made by the code before the walker
 could turn (commit 5075c38, generated with ``python tests/threelp/straight_walk.py OUT``
-on that commit); ``test_turning.py`` checks the turning walker reproduces it.
+on that commit); the turning walker reproduced it bit for bit.  The push-recovery planner
+of issue 14 (the load transfer, the crossover variants) changed how the pushes are
+caught, so ``data/straight_walk_pushes2.npy`` pins the record since; the undisturbed
+walk before the first push still equals the 5075c38 record bit for bit
+(``test_turning.py`` checks both).
 """
 
 from __future__ import annotations
@@ -19,10 +23,13 @@ import numpy as np
 import threelp
 
 
-def record() -> np.ndarray:
+FIRST_PUSH = 120  # [frames]: the record up to here is undisturbed walking
+
+
+def record(frames: int = 60 * 20) -> np.ndarray:
     out = []
     w = threelp.Walker.from_parameters(threelp.GaitParameters())
-    for k in range(60 * 20):
+    for k in range(frames):
         if k == 120:
             w.push((60.0, -30.0), 0.4)
         if k == 400:
