@@ -28,8 +28,6 @@ KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing 
     ("30% x 0.2 s", "right", 0.3): _SIDE,
     ("15% x 0.5 s", "right", 0.3): _SIDE,
     ("30% x 0.2 s", "right", 0.6): _SIDE,
-    ("10% x 0.5 s", "left", 0.6): "pushed at 60 % of the step toward the swing foot's "
-    "side: the side-stepping drifts out at the 8th stride",
 }
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))

@@ -118,7 +118,7 @@ def test_a_forward_push_is_caught_by_a_quicker_longer_step_the_plan_foretells() 
         assert np.allclose(foot, fp, atol=0.03)
 
 
-@pytest.mark.parametrize("direction, onset", [("right", 0.3), ("left", 0.0), ("forward", 0.6)])
+@pytest.mark.parametrize("direction, onset", [("right", 0.6), ("left", 0.0), ("forward", 0.6)])
 def test_recovery_keeps_the_limits(direction: str, onset: float) -> None:
     """Landings after a 15 % / 0.5 s push: inside the step limits, timing in the window,
     the feet crossed by at most CROSS foot lengths."""

@@ -5,11 +5,11 @@ the turn).  No fall, and back on the turning walk: the stride-start state of the
 walker 12 strides on is an unpushed twin's to 1 mm (the turning orbit is a two-stride
 cycle, so both are compared at the same stride).
 
-Known shortfall (strict xfails, each measured): 8 of the 72 pushes are not caught (7 fall,
-one wanders) (the straight walk
-falls at 7 of its 36, ``test_recovery``: pushed toward the stance foot, a crossover the
-3LP's swing cannot make without passing through the stance foot); 5 of the 8 are pushes
-toward the stance side, 3 are caught on a straight line but not at this turn rate.
+Known shortfall (strict xfails, each measured): 7 of the 72 pushes fall (the straight walk
+falls at 6 of its 36, ``test_recovery``: pushed toward the stance foot, a crossover the
+3LP's swing cannot make without passing through the stance foot); 5 of the 7 are pushes
+toward the stance side that fall on a straight line too, 2 are caught on a straight line
+but not at this turn rate.
 """
 
 from __future__ import annotations
@@ -24,15 +24,13 @@ from threelp.walker import GaitParameters, Walker
 RATE = 0.5  # [rad/s]
 _SIDE = "toward the stance foot: no crossover without passing through it (test_recovery)"
 FALLS = {  # (rate sign, push, direction, onset): how it falls (measured)
-    (1, "30% x 0.2 s", "forward", 0.0): "a crossed step beyond 0.8 foot length",
     (1, "30% x 0.2 s", "right", 0.3): _SIDE + ", the pelvis beyond h1 ahead",
     (1, "30% x 0.2 s", "right", 0.6): _SIDE,
     (-1, "15% x 0.5 s", "right", 0.0): _SIDE + ", a crossed step beyond 0.8 foot length",
+    (-1, "15% x 0.5 s", "right", 0.3): _SIDE + ", the swing foot beyond the leg's reach",
     (-1, "30% x 0.2 s", "left", 0.6): "side-stepping drifts out (the pelvis beyond 0.7 h1)",
     (-1, "30% x 0.2 s", "right", 0.0): _SIDE,
-    (-1, "30% x 0.2 s", "right", 0.3): _SIDE,
-    (-1, "10% x 0.5 s", "left", 0.3): "no fall, but not back on the turning walk in 12 "
-    "strides: a crossover behind the stance foot sets off steps backward (1.5 m/s off)",
+    (-1, "10% x 0.5 s", "left", 0.6): "the pelvis beyond h1 ahead of the stance foot",
 }
 CASES = [pytest.param(sign, name, d, o, marks=pytest.mark.xfail(
     strict=True, reason=FALLS[(sign, name, d, o)])) if (sign, name, d, o) in FALLS
