@@ -297,13 +297,14 @@ def _axis_rows(lp: _Program, lim: CaptureLimits, axis: int, x0: np.ndarray, side
 
 
 def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: float,
-                 *, high: float | None = None, tol: float = 0.01, transfer: bool = True
-                 ) -> float:
+                 *, high: float | None = None, tol: float = 0.01, transfer: bool = True,
+                 lim: CaptureLimits | None = None) -> float:
     """The largest push impulse [N s] along ``direction`` (2,) of ``duration`` [s] starting at
     ``onset`` (share of the stride, 0..1) from ``gait``'s periodic state for which the
     pendulum can still be captured (``capturable``), by bisection on the force to ``tol``
     of the answer.  ``high`` [N]: the largest force tried (default 10 x weight);
-    ``transfer``: the load moves over double support (``limits``)."""
+    ``transfer``: the load moves over double support (``limits``); ``lim``: other limits
+    (e.g. no crossover) instead of ``limits(gait, transfer=transfer)``."""
     check_instance("gait", gait, Gait)
     u = check_array("direction", direction, shape=(2,))
     if not np.linalg.norm(u) > 0:
@@ -311,7 +312,10 @@ def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: floa
     u = u / np.linalg.norm(u)
     duration = check_range("duration", duration, 0.0, 5.0, "s", open_low=True)
     onset = check_range("onset", onset, 0.0, 1.0)
-    lim = limits(gait, transfer=transfer)
+    if lim is None:
+        lim = limits(gait, transfer=transfer)
+    else:
+        check_instance("lim", lim, CaptureLimits)
     t_now = onset * gait.t_stride
     Q = gait.state(t_now)
     b = gait.model.body

@@ -4,13 +4,14 @@ capturability bound (issue 14)."""
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
 
 from tests.benchmarks.harness import Harness, median_time
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, largest_survived, push_trial
-from threelp.capturability import largest_push
+from threelp.capturability import FOOT_WIDTH, largest_push, limits
 from threelp.control import TimeProjection
 from threelp.walker import PUSH_LIMIT, GaitParameters, Walker
 from threelp.walker_batch import WalkerBatch
@@ -97,16 +98,22 @@ def benchmarks(h: Harness) -> None:
 
 def push_scan() -> None:
     """The issue 14 table: falls at the acceptance pushes and the largest 0.2 s push
-    survived per direction and onset, as a ratio of the capturability bound."""
+    survived per direction and onset, as a ratio of the capturability bound (the load
+    moving over double support, ``threelp.capturability``), next to Koolen et al.'s bound
+    (the load moved at the landing) and the bound without a crossover (every step a foot
+    width on its own side: what the 3LP swing can do toward the stance foot)."""
     gait = GaitParameters().gait()
     W = gait.model.weight
     pushes = {"10%x0.5s": (0.10, 0.5), "15%x0.5s": (0.15, 0.5), "30%x0.2s": (0.30, 0.2)}
     print("\npush scan (default walk 70 kg, 1.7 m, 1 m/s, 1.7 steps/s; onsets 0/30/60 % "
-          "of a step; 12 strides after)")
+          "of a step; 12 strides after); impulses [N s] of 0.2 s pushes")
     print(f"{'direction':<10}{'onset':>6}  " + "".join(f"{k:>10}" for k in pushes)
-          + f"{'bound 0.2s':>12}{'survived':>10}{'ratio':>7}")
+          + f"{'survived':>10}{'bound':>7}{'ratio':>7}{'Koolen':>8}{'ratio':>7}"
+          + f"{'no-cross':>9}{'ratio':>7}")
     falls = {k: 0 for k in pushes}
     ratios: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
+    side_step = dataclasses.replace(limits(gait),
+                                    cross=-FOOT_WIDTH * gait.model.body.foot_length)
     for d in DIRECTIONS:
         for o in ONSETS:
             row = []
@@ -114,12 +121,17 @@ def push_scan() -> None:
                 fell = push_trial(d, o, share * W, dur)[0] is not None
                 falls[k] += fell
                 row.append("FALL" if fell else "ok")
-            bound = largest_push(gait, np.array(DIRECTIONS[d]), 0.2, o)
-            high = min(bound / 0.2, PUSH_LIMIT * W)
+            u = np.array(DIRECTIONS[d])
+            bound = largest_push(gait, u, 0.2, o)
+            koolen = largest_push(gait, u, 0.2, o, transfer=False)
+            nocross = largest_push(gait, u, 0.2, o, lim=side_step)
+            high = min(koolen / 0.2, PUSH_LIMIT * W)
             survived = largest_survived(d, o, 0.2, high) * 0.2
             ratios[d].append(survived / bound)
             print(f"{d:<10}{o:>6.1f}  " + "".join(f"{r:>10}" for r in row)
-                  + f"{bound:>10.0f}Ns{survived:>8.0f}Ns{survived / bound:>7.2f}", flush=True)
+                  + f"{survived:>10.0f}{bound:>7.0f}{survived / bound:>7.2f}"
+                  + f"{koolen:>8.0f}{survived / koolen:>7.2f}"
+                  + f"{nocross:>9.0f}{survived / nocross:>7.2f}", flush=True)
     print("falls of 12: " + ", ".join(f"{k} {v}" for k, v in falls.items()))
     print("ratio to the bound (min over onsets): " + ", ".join(
         f"{d} {min(r):.2f}" for d, r in ratios.items()))

@@ -22,7 +22,6 @@ import numpy as np
 
 import threelp
 
-
 FIRST_PUSH = 120  # [frames]: the record up to here is undisturbed walking
 
 
