@@ -18,13 +18,16 @@ person turns in one step at walking speeds, and above walking speed the turn tha
 the centripetal acceleration ``v w`` within ``TURN_ACCELERATION`` g), changing by at most
 ``TURN_CHANGE`` from one landing to the next (a turn builds up over steps).  A new
 command takes effect at the next stride start (the landing being walked keeps its yaw),
-or at once when given at a stride start (``t == 0``: a walker just made or reset).
+or at once when given at a stride start (``t == 0``: a walker just made or reset).  A push
+against the turn makes the landing being walked turn less (``_yield_turn``).
 """
 
 from __future__ import annotations
 
 import math
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from threelp.errors import check_range
 from threelp.follow import PathFollower
@@ -121,6 +124,18 @@ class WalkerSteering:
         prev = self.turn_before  # the yaw of the landing that started this stride
         lo, hi = max(-lim, prev - TURN_CHANGE), min(lim, prev + TURN_CHANGE)
         return float(min(max(turn, lo), hi)) if lo <= hi else float(min(max(0.0, lo), hi))
+
+    def _yield_turn(self: Walker, force: np.ndarray) -> None:
+        """A push ``force`` (2,) [N] (stride frame) against the turn: the landing turns
+        less (by ``TURN_CHANGE`` from the last landing's yaw toward none), since a frame
+        that yaws away from the push turns the walk's own momentum into the push's
+        direction (a person pushed sideways stops turning to catch the step)."""
+        if self.turn == 0.0 or force[1] * self.turn >= 0.0:
+            return
+        prev = self.turn_before
+        turn = float(min(max(0.0, prev - TURN_CHANGE), prev + TURN_CHANGE))
+        if abs(turn) < abs(self.turn):
+            self.turn = turn
 
     def _yaw_frame(self: Walker) -> float:
         """At touch-down (legs swapped): the frame yaws by ``turn`` about the new stance

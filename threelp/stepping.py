@@ -138,7 +138,7 @@ class StepPlanner(StepLimits):
             taus = np.unique(np.concatenate([grid, extra]))
         Phi = self.maps(t, taus, SAMPLES)
         crossing = None
-        if search and not late and VARIANTS:  # each landing time also clear of the foot
+        if search and not late:  # each landing time also as a crossover clear of the foot
             n = len(taus)
             walk = float(np.sign(self.end @ AHEAD)) or 1.0
             signs = [0.0] + [walk * v for v in VARIANTS]

@@ -265,6 +265,7 @@ class Walker(WalkerViews, WalkerSteering):
         self._disturbed = False
         F = self._observe()
         if F is not None:
+            self._yield_turn(F)
             F = F * np.array([1.0, self.d])  # into the right-stance frame
         share = self.swing_share
         dU, self.t_ss = self.controller._plan(self._frame(self.q), self.t, self.t_ss,

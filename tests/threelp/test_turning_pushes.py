@@ -2,14 +2,19 @@
 (``test_recovery``) while the walker turns at 0.5 rad/s to the left and to the right (17
 degrees a step at 1 m/s, the push in the walker's own frame, starting four strides into
 the turn).  No fall, and back on the turning walk: the stride-start state of the pushed
-walker 12 strides on is an unpushed twin's to 1 mm (the turning orbit is a two-stride
-cycle, so both are compared at the same stride).
+walker 12 strides on is an unpushed twin's to 1 mm in the stride frame (the turning orbit
+is a two-stride cycle, so both are compared at the same stride), and the swing foot never
+passes through the stance foot.
 
-Known shortfall (strict xfails, each measured): 7 of the 72 pushes fall (the straight walk
-falls at 6 of its 36, ``test_recovery``: pushed toward the stance foot, a crossover the
-3LP's swing cannot make without passing through the stance foot); 5 of the 7 are pushes
-toward the stance side that fall on a straight line too, 2 are caught on a straight line
-but not at this turn rate.
+A push against the turn makes the landing being walked turn less (``threelp.steering``):
+a frame that yaws away from the push would turn the walk's own momentum toward it.
+
+Known shortfall (strict xfails, each measured): 4 of the 72 pushes fall, all pushes toward
+the stance foot that fall on a straight line too (``test_recovery``: a crossover the 3LP's
+swing cannot make without passing through the stance foot); every push caught on a
+straight line is caught during the turn (``test_every_push_caught_straight_is_caught_turning``).
+Of the 68 caught, 6 pass the swing foot closer than a foot width beside the stance foot,
+2 of them through it, after a crossover landing (``PASSES``; the straight walk: none).
 """
 
 from __future__ import annotations
@@ -17,29 +22,39 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.threelp.push_trials import DIRECTIONS, ONSETS
-from tests.threelp.test_recovery import PUSHES, WEIGHT
+from tests.threelp.push_trials import DIRECTIONS, ONSETS, swing_pass
+from tests.threelp.test_recovery import KNOWN, PUSHES, WEIGHT
+from threelp.capturability import FOOT_WIDTH
+from threelp.steering import TURN_CHANGE
 from threelp.walker import GaitParameters, Walker
 
 RATE = 0.5  # [rad/s]
 _SIDE = "toward the stance foot: no crossover without passing through it (test_recovery)"
 FALLS = {  # (rate sign, push, direction, onset): how it falls (measured)
-    (1, "30% x 0.2 s", "right", 0.3): _SIDE + ", the pelvis beyond h1 ahead",
     (1, "30% x 0.2 s", "right", 0.6): _SIDE,
     (-1, "15% x 0.5 s", "right", 0.0): _SIDE + ", a crossed step beyond 0.8 foot length",
     (-1, "15% x 0.5 s", "right", 0.3): _SIDE + ", the swing foot beyond the leg's reach",
-    (-1, "30% x 0.2 s", "left", 0.6): "side-stepping drifts out (the pelvis beyond 0.7 h1)",
     (-1, "30% x 0.2 s", "right", 0.0): _SIDE,
-    (-1, "10% x 0.5 s", "left", 0.6): "the pelvis beyond h1 ahead of the stance foot",
 }
+_CROSSED = ("caught, but a crossover landing leaves the next swing foot across the stance "
+            "foot, and its one path per landing cannot go around it")
+PASSES = {  # caught, but the swing foot passes closer than a foot width (measured at 60 Hz)
+    (1, "15% x 0.5 s", "backward", 0.6): "brushes the stance foot, 78 mm beside it",
+    (1, "15% x 0.5 s", "left", 0.3): _CROSSED + ": 47 mm through",
+    (1, "30% x 0.2 s", "forward", 0.0): "brushes the stance foot, 91 mm beside it",
+    (1, "10% x 0.5 s", "right", 0.0): _CROSSED + ": 146 mm through",
+    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 64 mm beside it",
+    (-1, "30% x 0.2 s", "right", 0.3): "brushes the stance foot, 82 mm beside it",
+}
+KNOWN_TURNING = FALLS | PASSES
 CASES = [pytest.param(sign, name, d, o, marks=pytest.mark.xfail(
-    strict=True, reason=FALLS[(sign, name, d, o)])) if (sign, name, d, o) in FALLS
-    else (sign, name, d, o)
+    strict=True, reason=KNOWN_TURNING[(sign, name, d, o)]))
+    if (sign, name, d, o) in KNOWN_TURNING else (sign, name, d, o)
     for sign in (1, -1) for name in PUSHES for d in DIRECTIONS for o in ONSETS]
 
 
-def _turning(rate: float, onset: float, force: np.ndarray | None, duration: float
-             ) -> Walker:
+def _turning(rate: float, onset: float, force: np.ndarray | None, duration: float,
+             passes: list[float] | None = None) -> Walker:
     w = Walker.from_parameters(GaitParameters())
     w.set(turn_rate=rate)
     T = w.gait.t_stride
@@ -49,6 +64,9 @@ def _turning(rate: float, onset: float, force: np.ndarray | None, duration: floa
     end = w.stride + 12
     while w.stride < end and not w.fallen:
         w.advance(1 / 60)
+        gap = swing_pass(w)
+        if passes is not None and gap is not None:
+            passes.append(gap)
     return w
 
 
@@ -57,9 +75,40 @@ def test_a_push_during_a_turn_is_recovered(sign: int, push: str, direction: str,
                                            onset: float) -> None:
     share, duration = PUSHES[push]
     force = share * WEIGHT * np.array(DIRECTIONS[direction])
-    w = _turning(sign * RATE, onset, force, duration)
+    passes: list[float] = []
+    w = _turning(sign * RATE, onset, force, duration, passes)
     assert w.fall is None, w.fall
+    width = FOOT_WIDTH * w.model.body.foot_length  # the planner's margin is 5 mm
+    assert min(passes, default=np.inf) > width - 0.005
     twin = _turning(sign * RATE, onset, None, duration)
-    assert w.stride == twin.stride and w.heading == twin.heading
+    # the same stride of the two-stride cycle, back to the commanded turn (the heading may
+    # lag the twin's: a push against the turn made its landings turn less)
+    assert w.stride == twin.stride and w.turn == twin.turn
     assert np.abs(w.errors[-1] - twin.errors[-1]).max() < 1e-3  # back on the turning walk
     assert np.abs(twin.errors[-1]).max() > 1e-2  # and that is not the straight walk
+
+
+def test_every_push_caught_straight_is_caught_turning() -> None:
+    """The turning falls are a subset of the straight walk's (``test_recovery.KNOWN``)."""
+    straight = {(name, d, o) for (name, d, o) in KNOWN}
+    assert {(name, d, o) for (_, name, d, o) in FALLS} <= straight
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_push_against_the_turn_makes_the_landing_turn_less(side: float) -> None:
+    """Pushed sideways mid-swing: against the turn the landing's yaw moves toward none by
+    ``TURN_CHANGE`` from the last landing's; along the turn it stays."""
+    w = Walker.from_parameters(GaitParameters())
+    w.set(turn_rate=-RATE)  # turning right: a push to the left is against the turn
+    T = w.gait.t_stride
+    w.advance(4 * T + 0.5 * T)
+    before, last = w.turn, w.snapshot().landing_yaw
+    assert before < 0.0 and last == before
+    w.push((0.0, side * 0.1 * w.model.weight), 0.1)
+    for _ in range(2):  # the walker sees the push at the start of the next frame
+        w.advance(1 / 60)
+    if side > 0:
+        assert w.turn == pytest.approx(min(0.0, before + TURN_CHANGE), abs=1e-12)
+    else:
+        assert w.turn == before
+    assert w.snapshot().landing_yaw == w.turn
