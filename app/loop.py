@@ -51,7 +51,7 @@ __all__ = ["Frame", "WalkLoop"]
 MAX_SIM_DT = 0.1  # [s] of walker time per frame at most (a stalled frame does not explode)
 QUICK_FALL = 1.5  # [s] of walking after a reset: a fall sooner counts as "quick"
 FALLEN_SHOWN = 1.0  # [s] of walking after a fall reset that still reads "fallen"
-STABLE_TIME = 3.0  # [s] without a fall: the settings count as walkable
+STABLE_TIME = 3.0  # [s] walked at the settings without a fall: they count as walkable
 REPEAT_QUIET = 3.0  # [s] of wall time: the same notification is not shown twice sooner
 
 
@@ -107,6 +107,7 @@ class WalkLoop:
         self.pushes_started = 0
         self._stable = self.settings
         self._since_reset = 0.0
+        self._at_target = 0.0  # [s] walked at the settings asked for (a change spread out)
         self._quick_falls = 0
         self._since_fall = math.inf
         self._last_stride = -1
@@ -288,11 +289,12 @@ class WalkLoop:
                     self.walker = w = self._build(self.settings, self.walker)
                 self._since_reset += dt
                 self._since_fall += dt
+                self._at_target = self._at_target + dt if w.parameters == w.target else 0.0
                 if w.fallen:
                     fell = True
                     self._handle_fall()
                     w = self.walker
-                elif self._since_reset > STABLE_TIME and w.parameters == w.target:
+                elif min(self._since_reset, self._at_target) > STABLE_TIME:
                     self._stable = self.settings
                     self._quick_falls = 0
         snap = w.snapshot()

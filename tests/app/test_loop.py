@@ -199,7 +199,12 @@ def test_repeated_quick_falls_revert_to_walkable_settings():
     for _ in range(6):  # knock it over right after every reset (three clicks: 90 %)
         for _ in range(3):
             loop.requests.push("forward", 30.0, 1.0, 0.0)
-        run(loop, 0.6)
+        falls = loop.falls
+        for _ in range(240):  # until it fell and the loop reset it (the push starts at
+            loop.step(1 / 60)  # the next stride)
+            if loop.falls > falls:
+                break
+        assert loop.falls == falls + 1 or loop.settings.speed == 1.0
     assert loop.settings.speed == 1.0
     assert loop.gui_sync.get("speed") == 1.0
 
