@@ -33,6 +33,7 @@ Clinical joint angles: ``character.clinical`` (one table of names and signs).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import chain
 
 import numpy as np
 
@@ -97,11 +98,15 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05) -> Pose:
     if not lo <= float(clearance) <= hi:
         raise ParameterError("clearance", clearance, lo, hi, "", "a fraction of h1")
     h = human_pose(snapshot, float(clearance))
-    joints = np.array([h.joints[k] for k in JOINTS])  # one array, rows as views
-    origins = np.array([h.origins[k] for k in SEGMENTS])
-    quats = from_matrix(np.array([h.frames[k] for k in SEGMENTS]).reshape(-1, 3, 3))
-    segments = {k: (origins[i], quats[i]) for i, k in enumerate(SEGMENTS)}
-    return Pose(segments=segments, joints={k: joints[i] for i, k in enumerate(JOINTS)},
+    # one array each, rows as views (np.fromiter on the flat floats: no per-tuple parsing)
+    joints = np.fromiter(chain.from_iterable([h.joints[k] for k in JOINTS]), float,
+                         3 * len(JOINTS)).reshape(-1, 3)
+    origins = np.fromiter(chain.from_iterable([h.origins[k] for k in SEGMENTS]), float,
+                          3 * len(SEGMENTS)).reshape(-1, 3)
+    frames = np.fromiter(chain.from_iterable([h.frames[k] for k in SEGMENTS]), float,
+                         9 * len(SEGMENTS)).reshape(-1, 3, 3)
+    segments = dict(zip(SEGMENTS, zip(origins, from_matrix(frames), strict=True), strict=True))
+    return Pose(segments=segments, joints=dict(zip(JOINTS, joints, strict=True)),
                 joint_angles=h.angles, contacts=h.contacts, flat=h.flat,
                 pelvis_height=h.pelvis_height, toe_lift=h.toe_lift,
                 time=float(snapshot.time))
