@@ -18,12 +18,12 @@ So the heel is fixed while it carries the foot, the ball and toe tip while they 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from character.smooth import smin
 from threelp.body import Body
 
-__all__ = ["TOE_BEND", "FootGeometry", "RolledFoot", "hanging", "roll", "toes_at"]
+__all__ = ["TOE_BEND", "FootGeometry", "RolledFoot", "ankle_at", "hanging", "roll", "toes_at"]
 
 TOE_BEND = math.radians(35.0)  # the MTP bend at which the toes start to tip up [rad]
 TOE_BEND_SOFT = math.radians(10.0)  # ... blended over this width
@@ -37,15 +37,14 @@ class FootGeometry:
     heel: float  # heel to ankle, along the sole
     ankle_height: float
     toes: float  # ball (MTP) to toe tip
+    mtp: float = field(init=False)  # heel to ball [m] along the sole, length - toes
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mtp", self.length - self.toes)
 
     @classmethod
     def of(cls, body: Body) -> FootGeometry:
         return cls(body.foot_length, body.heel_length, body.ankle_height, body.toe_length)
-
-    @property
-    def mtp(self) -> float:
-        """Heel to ball [m] along the sole."""
-        return self.length - self.toes
 
     @property
     def lever(self) -> float:
@@ -78,21 +77,43 @@ def _turn(p: tuple[float, float], c: tuple[float, float], theta: float) -> tuple
     return c[0] + cs * du + sn * dw, c[1] - sn * du + cs * dw
 
 
-def roll(g: FootGeometry, pitch: float) -> RolledFoot:
-    """The foot on the ground at ``pitch`` [rad] (module docstring)."""
-    if pitch < 0.0:  # heel rocker
-        heel, ankle, mtp = (_turn(p, (0.0, 0.0), pitch)
-                            for p in ((0.0, 0.0), (g.heel, g.ankle_height), (g.mtp, 0.0)))
-        return RolledFoot(pitch, pitch, heel, ankle, mtp, _toe(g, mtp, pitch))
+def _forefoot(g: FootGeometry, pitch: float) -> tuple[float, tuple[float, float]]:
+    """The toe segment's pitch and the ball of a foot on the ground heel up (``pitch >=
+    0``): the toes lie flat until the MTP bend reaches ``TOE_BEND``, then tip up."""
     bend = smin(pitch, TOE_BEND, TOE_BEND_SOFT)
     if bend < 0.0:  # the smooth minimum dips below 0 only for tiny TOE_BEND
         bend = 0.0
     tp = pitch - bend  # toe segment pitch (tip down +), 0 while the toes lie flat
-    mtp = (g.length - g.toes * math.cos(tp), g.toes * math.sin(tp))
-    d_heel, d_ankle = (-g.mtp, 0.0), (g.heel - g.mtp, g.ankle_height)
-    heel = _turn((mtp[0] + d_heel[0], mtp[1] + d_heel[1]), mtp, pitch)
-    ankle = _turn((mtp[0] + d_ankle[0], mtp[1] + d_ankle[1]), mtp, pitch)
-    return RolledFoot(pitch, tp, heel, ankle, mtp, (g.length, 0.0))
+    return tp, (g.length - g.toes * math.cos(tp), g.toes * math.sin(tp))
+
+
+def _about_ball(mtp: tuple[float, float], d: tuple[float, float], pitch: float
+                ) -> tuple[float, float]:
+    """The point ``d`` from the ball of the flat foot, turned about the ball by ``pitch``."""
+    return _turn((mtp[0] + d[0], mtp[1] + d[1]), mtp, pitch)
+
+
+def _ankle(g: FootGeometry, mtp: tuple[float, float], pitch: float) -> tuple[float, float]:
+    """The ankle of a foot heel up by ``pitch`` on its ball ``mtp``."""
+    return _about_ball(mtp, (g.heel - g.mtp, g.ankle_height), pitch)
+
+
+def ankle_at(g: FootGeometry, pitch: float) -> tuple[float, float]:
+    """The ankle ``(u, w)`` [m] of the foot on the ground at ``pitch`` [rad]: ``roll(g,
+    pitch).ankle`` without the other points (the rolling foot's root-finds)."""
+    if pitch < 0.0:  # heel rocker
+        return _turn((g.heel, g.ankle_height), (0.0, 0.0), pitch)
+    return _ankle(g, _forefoot(g, pitch)[1], pitch)
+
+
+def roll(g: FootGeometry, pitch: float) -> RolledFoot:
+    """The foot on the ground at ``pitch`` [rad] (module docstring)."""
+    if pitch < 0.0:  # heel rocker
+        mtp = _turn((g.mtp, 0.0), (0.0, 0.0), pitch)
+        return RolledFoot(pitch, pitch, (0.0, 0.0), ankle_at(g, pitch), mtp, _toe(g, mtp, pitch))
+    tp, mtp = _forefoot(g, pitch)
+    heel = _about_ball(mtp, (-g.mtp, 0.0), pitch)
+    return RolledFoot(pitch, tp, heel, _ankle(g, mtp, pitch), mtp, (g.length, 0.0))
 
 
 def hanging(g: FootGeometry, pitch: float, toe_bend: float) -> RolledFoot:

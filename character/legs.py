@@ -20,7 +20,16 @@ from functools import lru_cache
 from character import templates as tp
 from character.chain import chain_frames, two_link
 from character.cycle import LegCycle
-from character.foot import TOE_BEND, TOE_BEND_SOFT, FootGeometry, RolledFoot, hanging, roll, toes_at
+from character.foot import (
+    TOE_BEND,
+    TOE_BEND_SOFT,
+    FootGeometry,
+    RolledFoot,
+    ankle_at,
+    hanging,
+    roll,
+    toes_at,
+)
 from character.smooth import hermite, saturate, smax, smin, smoothstep
 from character.style import Style
 from character.support import Placement, hold_height, leg_reach
@@ -111,9 +120,9 @@ def contact_leg(side: str, c: LegCycle, point: tuple[float, float], G: Geometry,
     reach = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, LAND_KNEE))
     pre = tp.preswing_weight(c.u, c.strike)
     if pre > 0.0:  # ... with the pre-swing knee, the foot rolled at most as far as it goes
-        far = roll(G.foot, MAX_PITCH if pitch >= 0.0 else -0.5 * MAX_PITCH)
+        far = ankle_at(G.foot, MAX_PITCH if pitch >= 0.0 else -0.5 * MAX_PITCH)
         r_pre = leg_reach(G.thigh, G.shank, knee)
-        reach += pre * max(hold_height(p0, up, off, pl.point(far.ankle), r_pre) - reach, 0.0)
+        reach += pre * max(hold_height(p0, up, off, pl.point(far), r_pre) - reach, 0.0)
     # ... and it lets go over the last LIFT of stance, as a swinging leg starts loose
     reach += LAND_SLACK * G.l * smoothstep((c.u - 1.0 + LIFT) / LIFT)
     return Leg(side, c, pl, r, ankle, hold, tp.support_weight(c.u, c.strike), reach, False)
@@ -152,7 +161,7 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     eps = 1e-4
     ends = []
     for pitch, rate in ((p_to, r_to), (p_hs, r_hs)):
-        a0, a1 = roll(g, pitch).ankle, roll(g, pitch + eps).ankle
+        a0, a1 = ankle_at(g, pitch), ankle_at(g, pitch + eps)
         ends.append((a0, (a1[0] - a0[0]) / eps * rate * scale,
                      (a1[1] - a0[1]) / eps * rate * scale))
     (a_to, mu0, mw0), (a_hs, mu1, mw1) = ends
@@ -285,7 +294,7 @@ def roll_to(leg: Leg, hip: Vec, G: Geometry, distance: float, pitch: float) -> R
     a, b = (0.0, MAX_PITCH) if on_ball else (-0.5 * MAX_PITCH, 0.0)
 
     def gap(p: float) -> float:
-        return norm(sub(leg.place.point(roll(G.foot, p).ankle), hip)) - distance
+        return norm(sub(leg.place.point(ankle_at(G.foot, p)), hip)) - distance
 
     p0 = _circle_pitch(leg, hip, G, distance, on_ball)
     if p0 is not None and a <= p0 <= b:
