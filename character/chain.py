@@ -16,7 +16,7 @@ import math
 
 from character.vec import Mat, Vec, axpy, cross, dot, frame, norm, sub, unit
 
-__all__ = ["chain_frames", "reach", "two_link"]
+__all__ = ["chain_frames", "hinge", "reach", "two_link"]
 
 _DOWN: Vec = (0.0, 0.0, -1.0)
 
@@ -42,8 +42,8 @@ def two_link(root: Vec, end: Vec, l1: float, l2: float, bend: Vec) -> tuple[Vec,
     a = (l1 * l1 - l2 * l2 + n * n) / (2.0 * n)
     h = math.sqrt(max(l1 * l1 - a * a, 0.0))
     k = dot(bend, u)
-    b = unit((bend[0] - k * u[0], bend[1] - k * u[1], bend[2] - k * u[2]),
-             unit(cross(u, (0.0, 1.0, 0.0))))
+    b = (bend[0] - k * u[0], bend[1] - k * u[1], bend[2] - k * u[2])
+    b = unit(b) if norm(b) >= 1e-12 else unit(cross(u, (0.0, 1.0, 0.0)))  # bend along u
     mid = (root[0] + a * u[0] + h * b[0], root[1] + a * u[1] + h * b[1],
            root[2] + a * u[2] + h * b[2])
     mid = axpy(l1, unit(sub(mid, root)), root)
@@ -51,12 +51,18 @@ def two_link(root: Vec, end: Vec, l1: float, l2: float, bend: Vec) -> tuple[Vec,
     return mid, end
 
 
-def chain_frames(root: Vec, mid: Vec, end: Vec, bend: Vec) -> tuple[Mat, Mat]:
-    """Frames (columns x, y, z) of the proximal and distal segments: z from the distal to
-    the proximal joint, y the hinge axis ``bend x (end - root)`` (left for a leg bending
-    forward), x = y x z (forward)."""
+def hinge(root: Vec, end: Vec, bend: Vec) -> Vec:
+    """The hinge axis of a chain from ``root`` to ``end`` bending toward ``bend``: unit
+    ``bend x (end - root)`` (left for a leg bending forward; +y if ``bend`` is along the
+    chain)."""
     u = unit(sub(end, root), _DOWN)
     k = dot(bend, u)
     b = (bend[0] - k * u[0], bend[1] - k * u[1], bend[2] - k * u[2])
-    axis = unit(cross(b, u), (0.0, 1.0, 0.0))
+    return unit(cross(b, u), (0.0, 1.0, 0.0))
+
+
+def chain_frames(root: Vec, mid: Vec, end: Vec, bend: Vec) -> tuple[Mat, Mat]:
+    """Frames (columns x, y, z) of the proximal and distal segments: z from the distal to
+    the proximal joint, y the hinge axis (``hinge``), x = y x z (forward)."""
+    axis = hinge(root, end, bend)
     return frame(sub(root, mid), axis), frame(sub(mid, end), axis)

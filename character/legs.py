@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from character import templates as tp
-from character.chain import chain_frames, two_link
+from character.chain import chain_frames, hinge, two_link
 from character.cycle import LegCycle
 from character.foot import (
     TOE_BEND,
@@ -94,7 +94,7 @@ class Leg:
     weight: float  # 0 .. 1: its share of holding the pelvis (templates.support_weight)
     reach: float  # the highest pelvis height [m] at which it still reaches its foot
     in_air: bool
-    start_pitch: float = 0.0  # pitch [rad] with which a swinging foot left the ground
+    toe_bend: float = 0.0  # MTP bend [rad] of a swinging foot (templates.toe_bend)
 
 
 def _yaw(side: str) -> float:
@@ -177,7 +177,8 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     ankle = pl.point((u, w))
     pitch = saturate(tp.swing_pitch(s, p_to, r_to * scale, p_hs, r_hs * scale),
                      -0.5 * MAX_PITCH, MAX_PITCH, math.radians(10.0))
-    foot = hanging(g, pitch, tp.toe_bend(s, _bend(g, p_to), _bend(g, p_hs)))
+    bend = tp.toe_bend(s, _bend(g, p_to), _bend(g, p_hs))
+    foot = hanging(g, pitch, bend)
     p0, up, off = hip_at
     # the landing leg's preference continued before heel strike (at heel strike: the
     # stance leg's), and the pelvis must let it reach its ankle target as it lands
@@ -187,7 +188,7 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     reach = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, LAND_KNEE)) + (
         LAND_SLACK * G.l * tp.landing_slack(s, st))
     return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
-               True, p_to)
+               True, bend)
 
 
 def _bend(g: FootGeometry, pitch: float) -> float:
@@ -356,14 +357,12 @@ def _swing_foot(leg: Leg, hip: Vec, ankle: Vec, G: Geometry, st: Style) -> Rolle
     pitch that puts the ankle at ``templates.swing_ankle`` from the shank."""
     fwd = leg.place.forward
     knee, ankle = two_link(hip, ankle, G.thigh, G.shank, fwd)
-    x_shank = col(chain_frames(hip, knee, ankle, fwd)[1], 0)
+    x_shank = col(frame(sub(knee, ankle), hinge(hip, ankle, fwd)), 0)  # chain_frames' shank
     s = leg.cycle.s
     neutral = -math.asin(max(-1.0, min(1.0, x_shank[2])))
     w = tp.neutral_weight(s, st)
     pitch = (1.0 - w) * leg.foot.pitch + w * (neutral - tp.swing_ankle(s, st))
-    _, _, p_hs, _ = tp.swing_ends(st, st.forward)
-    return hanging(G.foot, pitch, tp.toe_bend(s, _bend(G.foot, leg.start_pitch),
-                                              _bend(G.foot, p_hs)))
+    return hanging(G.foot, pitch, leg.toe_bend)
 
 
 def _clear_toes(foot: RolledFoot, z: float, margin: float, w: float,

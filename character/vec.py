@@ -109,10 +109,19 @@ def rot_z(a: float) -> Mat:
 
 def frame(z: Vec, y_hint: Vec) -> Mat:
     """The right-handed frame with unit axis ``z`` and ``y`` as close to ``y_hint`` as
-    possible (Gram-Schmidt); columns x, y, z."""
-    z = unit(z, Z)
-    k = dot(y_hint, z)
-    y = unit((y_hint[0] - k * z[0], y_hint[1] - k * z[1], y_hint[2] - k * z[2]),
-             unit(cross(z, X), Y))
-    x = cross(y, z)
-    return (x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2])
+    possible (Gram-Schmidt; ``z x X`` if ``y_hint`` is along ``z``); columns x, y, z.
+    Written out in floats: it runs a dozen times a pose."""
+    z0, z1, z2 = z
+    n = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    if n < 1e-12:
+        z0, z1, z2 = Z
+    else:
+        z0, z1, z2 = z0 / n, z1 / n, z2 / n
+    k = y_hint[0] * z0 + y_hint[1] * z1 + y_hint[2] * z2
+    y0, y1, y2 = y_hint[0] - k * z0, y_hint[1] - k * z1, y_hint[2] - k * z2
+    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    if n < 1e-12:
+        y0, y1, y2 = unit(cross((z0, z1, z2), X), Y)
+    else:
+        y0, y1, y2 = y0 / n, y1 / n, y2 / n
+    return (y1 * z2 - y2 * z1, y0, z0, y2 * z0 - y0 * z2, y1, z1, y0 * z1 - y1 * z0, y2, z2)
