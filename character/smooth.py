@@ -24,12 +24,13 @@ __all__ = ["hermite", "hermite_rate", "saturate", "smax", "smin", "smoothstep"]
 
 def smin(a: float, b: float, r: float) -> float:
     """Smooth minimum (C1) over a blend width ``r`` (same unit as ``a``, ``b``)."""
+    m = b if b < a else a  # min(a, b), NaN included
     if r <= 0.0:
-        return min(a, b)
+        return m
     h = 1.0 - abs(a - b) / r
     if h <= 0.0:
-        return min(a, b)
-    return min(a, b) - 0.25 * r * h * h
+        return m
+    return m - 0.25 * r * h * h
 
 
 def smax(a: float, b: float, r: float) -> float:
@@ -57,7 +58,8 @@ def hermite(t: float, t0: float, t1: float, y0: float, y1: float, m0: float,
     h = t1 - t0
     if h <= 0.0:
         return y1
-    s = min(max((t - t0) / h, 0.0), 1.0)
+    s = (t - t0) / h
+    s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s  # clipped (no min/max calls: hot path)
     s2 = s * s
     s3 = s2 * s
     return ((2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * m0
@@ -79,5 +81,8 @@ def hermite_rate(t: float, t0: float, t1: float, y0: float, y1: float, m0: float
 
 def smoothstep(x: float) -> float:
     """``3 x^2 - 2 x^3`` on ``[0, 1]`` (clipped): 0 -> 1 with zero end slopes."""
-    x = min(max(x, 0.0), 1.0)
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
     return x * x * (3.0 - 2.0 * x)
