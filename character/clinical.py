@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 
-from character.vec import Mat, col, mat_t_mul, mat_vec, rot_z
+from character.vec import Mat, mat_t_mul, rot_z
 
 __all__ = ["CLINICAL", "cardan_yxz", "clinical_angles"]
 
@@ -64,28 +64,37 @@ def _relative_yxz(a: Mat, b: Mat) -> tuple[float, float, float]:
     return (math.atan2(r2, r8), math.asin(min(max(-r5, -1.0), 1.0)), math.atan2(r3, r4))
 
 
+def _relative_y(a: Mat, b: Mat) -> float:
+    """The first angle of ``_relative_yxz(a, b)`` (flexion) alone."""
+    return math.atan2(a[0] * b[2] + a[3] * b[5] + a[6] * b[8],
+                      a[2] * b[2] + a[5] * b[5] + a[8] * b[8])
+
+
 def clinical_angles(frames: dict[str, Mat], heading: float = 0.0) -> dict[str, float]:
     """Clinical angles [deg] (module table) from world segment frames ``frames`` (name ->
     rotation, columns x, y, z; the ``character.SEGMENTS`` names); ``heading`` [rad] is
     the walking direction's yaw from world x."""
     deg = math.degrees
-    prog = rot_z(heading)
-
-    def rel(parent: str, child: str) -> tuple[float, float, float]:
-        return _relative_yxz(frames[parent], frames[child])
-
-    a, b, c = cardan_yxz(mat_t_mul(prog, frames["pelvis"]))
+    pelvis, torso = frames["pelvis"], frames["torso"]
+    a, b, c = cardan_yxz(pelvis if heading == 0.0 else mat_t_mul(rot_z(heading), pelvis))
     out = {"pelvis_tilt": deg(a), "pelvis_obliquity": deg(-b), "pelvis_rotation": deg(c),
-           "thorax_rotation": deg(rel("pelvis", "torso")[2])}
-    for side, sign in (("left", -1.0), ("right", 1.0)):
-        a, b, c = rel("pelvis", "thigh_" + side)
-        out["hip_flexion_" + side] = deg(-a)
-        out["hip_adduction_" + side] = deg(sign * b)
-        out["hip_rotation_" + side] = deg(sign * c)
-        out["knee_flexion_" + side] = deg(rel("thigh_" + side, "shank_" + side)[0])
-        out["ankle_dorsiflexion_" + side] = deg(-rel("shank_" + side, "foot_" + side)[0])
-        x = mat_vec(rot_z(-heading), col(frames["foot_" + side], 0))
-        out["foot_progression_" + side] = deg(sign * math.atan2(x[1], x[0]))
-        out["shoulder_flexion_" + side] = deg(-rel("torso", "upper_arm_" + side)[0])
-        out["elbow_flexion_" + side] = deg(-rel("upper_arm_" + side, "forearm_" + side)[0])
+           "thorax_rotation": deg(_relative_yxz(pelvis, torso)[2])}
+    ch, sh = math.cos(heading), math.sin(heading)  # rot_z(-heading) on the foot's x axis
+    for sign, (thigh, shank, foot, arm, forearm), (hf, ha, hr, kf, ad, fp, sf, ef) in _SIDES:
+        R_thigh, R_shank, R_foot, R_arm = frames[thigh], frames[shank], frames[foot], frames[arm]
+        a, b, c = _relative_yxz(pelvis, R_thigh)
+        out[hf], out[ha], out[hr] = deg(-a), deg(sign * b), deg(sign * c)
+        out[kf] = deg(_relative_y(R_thigh, R_shank))
+        out[ad] = deg(-_relative_y(R_shank, R_foot))
+        x0, x1 = ch * R_foot[0] + sh * R_foot[3], -sh * R_foot[0] + ch * R_foot[3]
+        out[fp] = deg(sign * math.atan2(x1, x0))
+        out[sf] = deg(-_relative_y(torso, R_arm))
+        out[ef] = deg(-_relative_y(R_arm, frames[forearm]))
     return out
+
+
+# per side: the sign of the right-side convention, segment names, angle names
+_SIDES = tuple(
+    (sign, tuple(f"{k}_{side}" for k in ("thigh", "shank", "foot", "upper_arm", "forearm")),
+     tuple(f"{k}_{side}" for k in SIDED))
+    for side, sign in (("left", -1.0), ("right", 1.0)))
