@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from character.vec import Mat, Vec, axpy, cross, dot, frame, norm, sub, unit
+from character.vec import Mat, Vec, axpy, cross, frame, norm, sub, unit
 
 __all__ = ["chain_frames", "hinge", "reach", "two_link"]
 
@@ -34,31 +34,35 @@ def reach(root: Vec, end: Vec, l1: float, l2: float, margin: float = 1e-9) -> Ve
 
 def two_link(root: Vec, end: Vec, l1: float, l2: float, bend: Vec) -> tuple[Vec, Vec]:
     """``(middle, end)``: the middle joint, bent toward ``bend``, and the end actually
-    reached (``reach``)."""
-    end = reach(root, end, l1, l2)
-    d = sub(end, root)
-    n = norm(d)
-    u = (d[0] / n, d[1] / n, d[2] / n)
+    reached (``reach``).  Written out in floats (``character.vec`` semantics): it runs
+    several times a pose."""
+    r0, r1, r2 = root
+    e0, e1, e2 = reach(root, end, l1, l2)
+    d0, d1, d2 = e0 - r0, e1 - r1, e2 - r2
+    n = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    u0, u1, u2 = d0 / n, d1 / n, d2 / n
     a = (l1 * l1 - l2 * l2 + n * n) / (2.0 * n)
     h = math.sqrt(max(l1 * l1 - a * a, 0.0))
-    k = dot(bend, u)
-    b = (bend[0] - k * u[0], bend[1] - k * u[1], bend[2] - k * u[2])
-    b = unit(b) if norm(b) >= 1e-12 else unit(cross(u, (0.0, 1.0, 0.0)))  # bend along u
-    mid = (root[0] + a * u[0] + h * b[0], root[1] + a * u[1] + h * b[1],
-           root[2] + a * u[2] + h * b[2])
-    mid = axpy(l1, unit(sub(mid, root)), root)
-    end = axpy(l2, unit(sub(end, mid)), mid)
-    return mid, end
+    k = bend[0] * u0 + bend[1] * u1 + bend[2] * u2
+    b0, b1, b2 = bend[0] - k * u0, bend[1] - k * u1, bend[2] - k * u2
+    nb = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+    if nb < 1e-12:  # bend along the chain: bend toward u x y
+        b0, b1, b2 = unit(cross((u0, u1, u2), (0.0, 1.0, 0.0)))
+    else:
+        b0, b1, b2 = b0 / nb, b1 / nb, b2 / nb
+    m0, m1, m2 = r0 + a * u0 + h * b0, r1 + a * u1 + h * b1, r2 + a * u2 + h * b2
+    mid = axpy(l1, unit((m0 - r0, m1 - r1, m2 - r2)), root)  # lengths exact
+    return mid, axpy(l2, unit(sub((e0, e1, e2), mid)), mid)
 
 
 def hinge(root: Vec, end: Vec, bend: Vec) -> Vec:
     """The hinge axis of a chain from ``root`` to ``end`` bending toward ``bend``: unit
     ``bend x (end - root)`` (left for a leg bending forward; +y if ``bend`` is along the
     chain)."""
-    u = unit(sub(end, root), _DOWN)
-    k = dot(bend, u)
-    b = (bend[0] - k * u[0], bend[1] - k * u[1], bend[2] - k * u[2])
-    return unit(cross(b, u), (0.0, 1.0, 0.0))
+    u0, u1, u2 = unit(sub(end, root), _DOWN)
+    k = bend[0] * u0 + bend[1] * u1 + bend[2] * u2
+    b0, b1, b2 = bend[0] - k * u0, bend[1] - k * u1, bend[2] - k * u2
+    return unit((b1 * u2 - b2 * u1, b2 * u0 - b0 * u2, b0 * u1 - b1 * u0), (0.0, 1.0, 0.0))
 
 
 def chain_frames(root: Vec, mid: Vec, end: Vec, bend: Vec) -> tuple[Mat, Mat]:
