@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from character import templates as tp
-from character.chain import chain_frames, hinge, two_link
+from character.chain import chain_frames, two_link
 from character.cycle import LegCycle
 from character.foot import (
     TOE_BEND,
@@ -33,7 +33,7 @@ from character.foot import (
 from character.smooth import hermite, saturate, smax, smin, smoothstep
 from character.style import Style
 from character.support import Placement, hold_height, leg_reach
-from character.vec import Vec, add, axpy, col, dot, frame, norm, sub, unit
+from character.vec import Mat, Vec, add, axpy, col, dot, norm, sub, unit
 from threelp.body import Body
 
 __all__ = ["LAND_ALIGN", "LAND_SLACK", "LEAVE_ALIGN", "TOE_OUT", "Geometry", "Leg",
@@ -201,35 +201,9 @@ def place_leg(leg: Leg, hip: Vec, G: Geometry, st: Style) -> dict:
     (``R_thigh``, ``R_shank``, ``R_foot``, ``R_toes``) of one leg with its hip at ``hip``
     (slope frame), and its foot ``pitch``."""
     fwd = leg.place.forward
-    ankle = leg.ankle
     lo = abs(G.thigh - G.shank) + 1e-6
-    if leg.in_air:  # a swinging knee never snaps straight: its reach saturates, fading
-        # out as the foot lands (the landing height already lets it reach)
-        d = norm(sub(ankle, hip))
-        keep = smoothstep((leg.cycle.s - 0.75) / 0.25)
-        d_soft = d - (1.0 - keep) * (d - saturate(d, lo, G.r_max, G.r_max - G.r_soft))
-        ankle = axpy(d_soft, unit(sub(ankle, hip)), hip)
-        foot = _swing_foot(leg, hip, ankle, G, st)
-        low = min(foot.toe[1], foot.heel[1], foot.mtp[1]) + ankle[2]
-        w = tp.clearance_weight(leg.cycle.s)
-        bump = tp.swing_bump(leg.cycle.s)[0]
-        margin = G.l * max(TOE_MARGIN * bump, MIN_TOE_CLEARANCE * w)
-        width = 0.01 * G.l * max(bump, w) + 1e-9  # 0 at toe off and heel strike: no jump
-        lift = _ramp(margin - low + 0.5 * width, width)
-        if lift > 0.0:  # toes or heel too low: raise the foot, then turn it again
-            ankle = (ankle[0], ankle[1], ankle[2] + lift)
-            foot = _swing_foot(leg, hip, ankle, G, st)
-        # toes up as far as the ankle still leaves them too low
-        foot = _clear_toes(foot, ankle[2], G.l * MIN_TOE_CLEARANCE * w, w, G.foot)
-        if lift > 0.0:
-            low2 = min(foot.heel[1], foot.mtp[1]) + ankle[2]
-            if low2 < 0.0:  # turning it again lowered it: raise by what is missing
-                ankle = (ankle[0], ankle[1], ankle[2] - low2)
-        # the toe tip never dips below the ground: the toes bend up to touch it instead
-        h_ball = ankle[2] + foot.mtp[1]
-        tp_max = math.asin(max(-1.0, min(1.0, h_ball / G.foot.toes)))
-        if foot.toe_pitch > tp_max - TOE_SOFT:
-            foot = toes_at(G.foot, foot, smin(foot.toe_pitch, tp_max, TOE_SOFT))
+    if leg.in_air:
+        foot, ankle, ik = _place_swing(leg, hip, G, st, lo)
         pts = {k: (ankle[0] + uw[0] * fwd[0], ankle[1] + uw[0] * fwd[1], ankle[2] + uw[1])
                for k, uw in (("heel", foot.heel), ("mtp", foot.mtp), ("toe", foot.toe))}
     else:
@@ -243,18 +217,63 @@ def place_leg(leg: Leg, hip: Vec, G: Geometry, st: Style) -> dict:
                              unit(sub(ankle, hip)), hip), ankle)
             ankle = add(ankle, shift)
             pts = {k: add(v, shift) for k, v in pts.items()}
-    knee, reached = two_link(hip, ankle, G.thigh, G.shank, fwd)
+        ik = _ik(hip, ankle, G, fwd)
+    knee, reached, R_thigh, R_shank = ik
     if reached != ankle:  # beyond the leg's full reach: the foot comes with the ankle
         shift = sub(reached, ankle)
         pts = {k: add(v, shift) for k, v in pts.items()}
-    ankle = reached
-    R_thigh, R_shank = chain_frames(hip, knee, ankle, fwd)
-    out: dict = {"hip": hip, "knee": knee, "ankle": ankle, **pts}
+    out: dict = {"hip": hip, "knee": knee, "ankle": reached, **pts}
     out["R_thigh"], out["R_shank"] = R_thigh, R_shank
-    out["R_foot"] = frame(_pitched_up(fwd, foot.pitch), leg.place.left)
-    out["R_toes"] = frame(_pitched_up(fwd, foot.toe_pitch), leg.place.left)
+    out["R_foot"] = _foot_frame(fwd, foot.pitch)
+    out["R_toes"] = _foot_frame(fwd, foot.toe_pitch)
     out["pitch"] = foot.pitch
     return out
+
+
+Chain = tuple[Vec, Vec, Mat, Mat]  # knee, the ankle reached, thigh and shank frames
+
+
+def _ik(hip: Vec, ankle: Vec, G: Geometry, fwd: Vec) -> Chain:
+    """The leg from ``hip`` to ``ankle``, its knee bending along ``fwd``
+    (``character.chain``)."""
+    knee, reached = two_link(hip, ankle, G.thigh, G.shank, fwd)
+    return (knee, reached, *chain_frames(hip, knee, reached, fwd))
+
+
+def _place_swing(leg: Leg, hip: Vec, G: Geometry, st: Style, lo: float
+                 ) -> tuple[RolledFoot, Vec, Chain]:
+    """The swinging foot, its ankle and the leg reaching it (``place_leg``): a swinging
+    knee never snaps straight (its reach saturates, fading out as the foot lands: the
+    landing height already lets it reach), the foot turns with its shank, and toes and
+    heel clear the ground."""
+    ankle = leg.ankle
+    d = norm(sub(ankle, hip))
+    keep = smoothstep((leg.cycle.s - 0.75) / 0.25)
+    d_soft = d - (1.0 - keep) * (d - saturate(d, lo, G.r_max, G.r_max - G.r_soft))
+    ankle = axpy(d_soft, unit(sub(ankle, hip)), hip)
+    foot, ik = _swing_foot(leg, hip, ankle, G, st)
+    low = min(foot.toe[1], foot.heel[1], foot.mtp[1]) + ankle[2]
+    w = tp.clearance_weight(leg.cycle.s)
+    bump = tp.swing_bump(leg.cycle.s)[0]
+    margin = G.l * max(TOE_MARGIN * bump, MIN_TOE_CLEARANCE * w)
+    width = 0.01 * G.l * max(bump, w) + 1e-9  # 0 at toe off and heel strike: no jump
+    lift = _ramp(margin - low + 0.5 * width, width)
+    if lift > 0.0:  # toes or heel too low: raise the foot, then turn it again
+        ankle = (ankle[0], ankle[1], ankle[2] + lift)
+        foot, ik = _swing_foot(leg, hip, ankle, G, st)
+    # toes up as far as the ankle still leaves them too low
+    foot = _clear_toes(foot, ankle[2], G.l * MIN_TOE_CLEARANCE * w, w, G.foot)
+    if lift > 0.0:
+        low2 = min(foot.heel[1], foot.mtp[1]) + ankle[2]
+        if low2 < 0.0:  # turning it again lowered it: raise by what is missing
+            ankle = (ankle[0], ankle[1], ankle[2] - low2)
+            ik = _ik(hip, ankle, G, leg.place.forward)
+    # the toe tip never dips below the ground: the toes bend up to touch it instead
+    h_ball = ankle[2] + foot.mtp[1]
+    tp_max = math.asin(max(-1.0, min(1.0, h_ball / G.foot.toes)))
+    if foot.toe_pitch > tp_max - TOE_SOFT:
+        foot = toes_at(G.foot, foot, smin(foot.toe_pitch, tp_max, TOE_SOFT))
+    return foot, ankle, ik
 
 
 def _circle_pitch(leg: Leg, hip: Vec, G: Geometry, distance: float, on_ball: bool
@@ -352,17 +371,18 @@ def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
     return roll_to(leg, hip, G, target, foot.pitch)
 
 
-def _swing_foot(leg: Leg, hip: Vec, ankle: Vec, G: Geometry, st: Style) -> RolledFoot:
+def _swing_foot(leg: Leg, hip: Vec, ankle: Vec, G: Geometry, st: Style
+                ) -> tuple[RolledFoot, Chain]:
     """The swinging foot with its ankle at ``ankle``: ``swing_pitch`` blended with the
-    pitch that puts the ankle at ``templates.swing_ankle`` from the shank."""
-    fwd = leg.place.forward
-    knee, ankle = two_link(hip, ankle, G.thigh, G.shank, fwd)
-    x_shank = col(frame(sub(knee, ankle), hinge(hip, ankle, fwd)), 0)  # chain_frames' shank
+    pitch that puts the ankle at ``templates.swing_ankle`` from the shank; and the leg
+    reaching it."""
+    ik = _ik(hip, ankle, G, leg.place.forward)
+    x_shank = col(ik[3], 0)
     s = leg.cycle.s
     neutral = -math.asin(max(-1.0, min(1.0, x_shank[2])))
     w = tp.neutral_weight(s, st)
     pitch = (1.0 - w) * leg.foot.pitch + w * (neutral - tp.swing_ankle(s, st))
-    return hanging(G.foot, pitch, leg.toe_bend)
+    return hanging(G.foot, pitch, leg.toe_bend), ik
 
 
 def _clear_toes(foot: RolledFoot, z: float, margin: float, w: float,
@@ -391,10 +411,13 @@ def _clear_toes(foot: RolledFoot, z: float, margin: float, w: float,
     return hanging(g, foot.pitch - w * (foot.pitch - smin(foot.pitch, cap, TOE_SOFT)), bend)
 
 
-def _pitched_up(fwd: Vec, pitch: float) -> Vec:
-    """Up axis of a foot pitched by ``pitch`` [rad] (toes down +)."""
+def _foot_frame(fwd: Vec, pitch: float) -> Mat:
+    """The frame of a foot (or its toes) along the horizontal unit ``fwd``, pitched by
+    ``pitch`` [rad] (toes down +): x along the sole, y = left (``z x fwd``), z its up
+    axis ``(sin(pitch) fwd_xy, cos(pitch))``."""
     c, s = math.cos(pitch), math.sin(pitch)
-    return (s * fwd[0], s * fwd[1], c)
+    f0, f1 = fwd[0], fwd[1]
+    return (c * f0, -f1, s * f0, c * f1, f0, s * f1, -s, 0.0, c)
 
 
 def _ramp(x: float, r: float) -> float:
