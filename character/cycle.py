@@ -16,13 +16,12 @@ t_ss``), with their time derivatives, so templates keyed to them are C1 in time.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 __all__ = ["LegCycle", "leg_cycles"]
 
 
-@dataclass(frozen=True, slots=True)
-class LegCycle:
+class LegCycle(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """One leg's place in its gait cycle (module docstring)."""
 
     phi: float  # gait-cycle phase, 0 = own heel strike

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from character.smooth import smin
 from threelp.body import Body
@@ -57,8 +58,7 @@ class FootGeometry:
         return math.hypot(self.heel, self.ankle_height)
 
 
-@dataclass(frozen=True, slots=True)
-class RolledFoot:
+class RolledFoot(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """Points ``(u, w)`` [m] of a foot rolled by ``pitch`` [rad] (heel up +) about its
     heel or ball, and the toe segment's own pitch ``toe_pitch`` [rad]."""
 

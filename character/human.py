@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from character.clinical import clinical_angles
 from character.cycle import leg_cycles
@@ -76,8 +77,7 @@ class HumanPose:
     toe_lift: float
 
 
-@dataclass(frozen=True, slots=True)
-class _Support:
+class _Support(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """The lower body of a snapshot before the legs are placed."""
 
     st: Style
@@ -92,8 +92,7 @@ class _Support:
     legs: tuple[Leg, Leg]  # (stance leg, other leg)
 
 
-@dataclass(frozen=True, slots=True)
-class _Turn:
+class _Turn(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """World yaws [rad] of the walking direction, pelvis, trunk and head, and the lean
     into the turn [rad] (``character.turning``; all 0 walking straight)."""
 

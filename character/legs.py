@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 from character import templates as tp
 from character.chain import chain_frames, two_link
@@ -81,8 +82,7 @@ def geometry(body: Body) -> Geometry:
                      leg_reach(Lt, Ls, CONTACT_REACH), body.height)
 
 
-@dataclass(frozen=True, slots=True)
-class Leg:
+class Leg(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """One leg's foot: its cycle, placement, rolled or hanging foot and ankle."""
 
     side: str

@@ -18,8 +18,8 @@ values were fitted once to the normative reference of ``tests/character/normativ
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
 from functools import lru_cache
+from typing import NamedTuple
 
 from character.smooth import saturate
 
@@ -79,8 +79,7 @@ def speed_factor(v: float, g: float, l: float) -> float:
     return saturate(vs / FREE_FROUDE, 0.0, K_MAX, 0.3)
 
 
-@dataclass(frozen=True, slots=True)
-class Style:
+class Style(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """Template parameters at speed factor ``k`` (``FREE``; angles [rad])."""
 
     k: float
@@ -125,7 +124,7 @@ class Style:
         st = cls(k, forward, *[b + m * x for b, m in zip(base, rate, strict=True)])
         if slope > 0.0:
             extra = UPHILL_KNEE * slope
-            st = replace(st, knee_strike=st.knee_strike + extra,
+            st = st._replace(knee_strike=st.knee_strike + extra,
                          knee_loading=st.knee_loading + extra)
         return st
 
@@ -133,7 +132,7 @@ class Style:
 @lru_cache(maxsize=1)
 def _table() -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
     """``FREE`` in ``Style`` field order, angles converted to radians."""
-    names = [f.name for f in fields(Style)][2:]
+    names = Style._fields[2:]
     rows = [FREE[n] if n in _SHARES else tuple(math.radians(v) for v in FREE[n])
             for n in names]
     return tuple(r[0] for r in rows), tuple(r[1] for r in rows), tuple(r[2] for r in rows)

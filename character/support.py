@@ -18,7 +18,7 @@ ankle is at ``A`` and whose knee is flexed by ``kappa`` holds the hip at distanc
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from character.foot import FootGeometry, RolledFoot
 from character.vec import Vec
@@ -28,8 +28,7 @@ __all__ = ["FOOT_ANCHOR", "Placement", "hold_height", "leg_reach"]
 FOOT_ANCHOR = 0.7  # 3LP foot point along the foot, heel 0 .. toe 1 [foot lengths]
 
 
-@dataclass(frozen=True, slots=True)
-class Placement:
+class Placement(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
     """A flat foot on the ground: ``heel`` on it, unit ``forward`` along it, ``left`` =
     normal x forward (slope frame)."""
 
