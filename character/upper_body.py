@@ -23,7 +23,7 @@ import math
 
 from character.style import Style
 from character.templates import cycle_cos
-from character.vec import Mat, Vec, add, mat_mul, mat_vec, rot_x, rot_y, rot_z
+from character.vec import Mat, Vec, mat_mul, moved, rot_x, rot_y, rot_z, turn_y
 from threelp.body import Body
 
 __all__ = ["ABDUCTION", "ARM_LAG", "upper_body"]
@@ -49,26 +49,30 @@ def upper_body(body: Body, pelvis: Vec, pelvis_yaw: float, torso_angle: float,
     if turn != (0.0, 0.0, 0.0):
         yaw = mat_mul(mat_mul(rot_z(turn[0]), rot_x(-turn[2])), yaw)
         R_head = mat_mul(rot_z(turn[1]), R_head)
-    R_trunk = mat_mul(yaw, rot_y(torso_angle))
-    neck = add(pelvis, mat_vec(R_trunk, (0.0, 0.0, body.trunk_length)))
-    joints = {"neck": neck, "head_top": add(neck, mat_vec(R_head, (0.0, 0.0, body.head_length)))}
+    R_trunk = turn_y(yaw, torso_angle)
+    neck = moved(pelvis, R_trunk, (0.0, 0.0, body.trunk_length))
+    joints = {"neck": neck, "head_top": moved(neck, R_head, (0.0, 0.0, body.head_length))}
     frames = {"torso": R_trunk, "head": R_head}
     turn = 2.0 * st.forward - 1.0
-    for side, sign in (("left", 1.0), ("right", -1.0)):
+    for side, sign, R_abduct, (j_sh, j_el, j_wr, j_tip, f_up, f_fore, f_hand) in _ARMS:
         c = -cycle_cos(phases[side], ARM_LAG)  # -1 at the leg's heel strike
         swing = st.arm_mean + turn * st.arm_swing * c
         elbow = st.elbow + st.elbow_swing * -cycle_cos(phases[side], ELBOW_LAG)
-        shoulder = add(neck, mat_vec(R_trunk, (0.0, sign * body.shoulder_width / 2,
-                                                -body.shoulder_drop)))
-        R_up = mat_mul(mat_mul(yaw, rot_x(sign * ABDUCTION)), rot_y(-swing))
-        R_fore = mat_mul(R_up, rot_y(-elbow))
-        el = add(shoulder, mat_vec(R_up, (0.0, 0.0, -body.upper_arm_length)))
-        wr = add(el, mat_vec(R_fore, (0.0, 0.0, -body.forearm_length)))
-        joints["shoulder_" + side] = shoulder
-        joints["elbow_" + side] = el
-        joints["wrist_" + side] = wr
-        joints["fingertip_" + side] = add(wr, mat_vec(R_fore, (0.0, 0.0, -body.hand_length)))
-        frames["upper_arm_" + side] = R_up
-        frames["forearm_" + side] = R_fore
-        frames["hand_" + side] = R_fore
+        shoulder = moved(neck, R_trunk, (0.0, sign * body.shoulder_width / 2,
+                                         -body.shoulder_drop))
+        R_up = turn_y(mat_mul(yaw, R_abduct), -swing)
+        R_fore = turn_y(R_up, -elbow)
+        el = moved(shoulder, R_up, (0.0, 0.0, -body.upper_arm_length))
+        wr = moved(el, R_fore, (0.0, 0.0, -body.forearm_length))
+        joints[j_sh], joints[j_el], joints[j_wr] = shoulder, el, wr
+        joints[j_tip] = moved(wr, R_fore, (0.0, 0.0, -body.hand_length))
+        frames[f_up], frames[f_fore], frames[f_hand] = R_up, R_fore, R_fore
     return joints, frames
+
+
+# per side: the side, its outward sign, the arm's abduction, joint and frame names
+_ARMS = tuple(
+    (side, sign, rot_x(sign * ABDUCTION),
+     tuple(f"{k}_{side}" for k in ("shoulder", "elbow", "wrist", "fingertip", "upper_arm",
+                                   "forearm", "hand")))
+    for side, sign in (("left", 1.0), ("right", -1.0)))

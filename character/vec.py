@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 __all__ = ["Mat", "Vec", "add", "axpy", "col", "cross", "dot", "frame", "mat_mul",
-           "mat_t_mul", "mat_vec", "norm", "rot_x", "rot_y", "rot_z", "scale",
-           "sub", "unit"]
+           "mat_t_mul", "mat_vec", "moved", "norm", "rot_x", "rot_y", "rot_z", "scale",
+           "sub", "turn_y", "unit"]
 
 Vec = tuple[float, float, float]
 Mat = tuple[float, float, float, float, float, float, float, float, float]
@@ -69,6 +69,13 @@ def mat_vec(m: Mat, v: Vec) -> Vec:
             m[6] * v[0] + m[7] * v[1] + m[8] * v[2])
 
 
+def moved(p: Vec, m: Mat, v: Vec) -> Vec:
+    """``p + m v``: the point ``v`` of a frame ``m`` with its origin at ``p``."""
+    return (p[0] + (m[0] * v[0] + m[1] * v[1] + m[2] * v[2]),
+            p[1] + (m[3] * v[0] + m[4] * v[1] + m[5] * v[2]),
+            p[2] + (m[6] * v[0] + m[7] * v[1] + m[8] * v[2]))
+
+
 def mat_mul(a: Mat, b: Mat) -> Mat:
     return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
             a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
@@ -105,6 +112,14 @@ def rot_z(a: float) -> Mat:
     """Rotation by ``a`` [rad] about +z (x toward y)."""
     c, s = math.cos(a), math.sin(a)
     return (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+
+
+def turn_y(m: Mat, a: float) -> Mat:
+    """``m rot_y(a)``: the frame ``m`` turned by ``a`` [rad] about its own y axis."""
+    c, s = math.cos(a), math.sin(a)
+    return (m[0] * c - m[2] * s, m[1], m[0] * s + m[2] * c,
+            m[3] * c - m[5] * s, m[4], m[3] * s + m[5] * c,
+            m[6] * c - m[8] * s, m[7], m[6] * s + m[8] * c)
 
 
 def frame(z: Vec, y_hint: Vec) -> Mat:
