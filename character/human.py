@@ -147,20 +147,20 @@ def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
              start: tuple[float, float] | None = None) -> _Support:
     """Cycle, style, pelvis orientation, feet and pelvis height at stride time ``t``
     (steps 1-4 of the module docstring)."""
-    q = s.q
+    q = s.q.tolist()  # Python floats: numpy scalars cost ten times more in the sums below
     stance, other = ("right", "left") if s.d >= 0 else ("left", "right")
     lead_c, other_c = leg_cycles(t, s.t_ds, _t_ss(s))
     phases = {stance: lead_c.phi, other: other_c.phi}
     gravity = s.model.gravity if s.model is not None else 9.81
     turn = _turn(s, t, gravity)
-    v = float(q[8]) if turn.speed is None else turn.speed  # the same seen from either
+    v = q[8] if turn.speed is None else turn.speed  # the same seen from either
     # frame at a turning touch-down
     st = Style.of(speed_factor(v, gravity, G.l), forward_weight(v, gravity, G.l), s.slope)
     tilt, obliquity, rotation = pelvis_angles(phases["right"], st)
     R_pw = pelvis_orientation(tilt, obliquity, rotation)
     if turn.straight:
         S = _slope(s.slope)
-        R_ps = mat_mul(_slope(-s.slope), R_pw)  # the pelvis in the slope frame
+        R_ps = R_pw if s.slope == 0.0 else mat_mul(_slope(-s.slope), R_pw)  # in the slope frame
     else:  # yawed with the body, rolled into the turn
         R_pw = mat_mul(mat_mul(rot_z(turn.pelvis), rot_x(-turn.lean)), R_pw)
         S = _frame(s)
@@ -169,15 +169,15 @@ def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
             "right": mat_vec(R_ps, (0.0, -G.w / 2, 0.0))}
     Z = G.l * math.cos(s.slope)
     tan_phi = math.tan(s.slope)
-    p0 = (float(q[2]), float(q[3]), Z)
-    x2, x3 = (float(q[0]), float(q[1])), (float(q[4]), float(q[5]))
+    p0 = (q[2], q[3], Z)
+    x2, x3 = (q[0], q[1]), (q[4], q[5])
     lead = contact_leg(stance, lead_c, x3, G, st, (p0, tan_phi, offs[stance]),
                        s.stance_yaw)
     if other_c.contact:
         trail = contact_leg(other, other_c, x2, G, st, (p0, tan_phi, offs[other]),
                             s.swing_yaw)
     else:
-        trail = swing_leg(other, other_c, x2, (float(q[6]), float(q[7])), x3, G, st,
+        trail = swing_leg(other, other_c, x2, (q[6], q[7]), x3, G, st,
                           (p0, tan_phi, offs[other]), clearance, start,
                           swing_foot_yaw(other_c.s, s.swing_yaw, s.landing_yaw))
     share = lead.weight + trail.weight

@@ -20,9 +20,11 @@ reads back.
 
 from __future__ import annotations
 
+import math
+
 from character.style import Style
 from character.templates import cycle_cos
-from character.vec import Mat, mat_mul, rot_x, rot_y, rot_z
+from character.vec import Mat
 
 __all__ = ["OBLIQUITY_PEAK", "ROTATION_PEAK", "TILT_PEAK", "pelvis_angles",
            "pelvis_orientation"]
@@ -41,5 +43,11 @@ def pelvis_angles(phi_right: float, st: Style) -> tuple[float, float, float]:
 
 
 def pelvis_orientation(tilt: float, obliquity: float, rotation: float) -> Mat:
-    """World rotation matrix of the pelvis from its clinical angles [rad]."""
-    return mat_mul(mat_mul(rot_y(tilt), rot_x(-obliquity)), rot_z(rotation))
+    """World rotation matrix of the pelvis from its clinical angles [rad]:
+    ``Ry(tilt) Rx(-obliquity) Rz(rotation)`` multiplied out."""
+    ca, sa = math.cos(tilt), math.sin(tilt)
+    cb, sb = math.cos(-obliquity), math.sin(-obliquity)
+    cc, sc = math.cos(rotation), math.sin(rotation)
+    return (ca * cc + sa * sb * sc, sa * sb * cc - ca * sc, sa * cb,
+            cb * sc, cb * cc, -sb,
+            ca * sb * sc - sa * cc, sa * sc + ca * sb * cc, ca * cb)
