@@ -248,6 +248,18 @@ def _world(S: Mat, off: Vec, p: Vec) -> Vec:
     return (x + off[0], y + off[1], z + off[2])
 
 
+# per side: (place_leg key, joint name) and (place_leg frame key, segment, its origin joint)
+_LEG_NAMES = {side: (tuple((k, f"{k}_{side}") for k in ("hip", "knee", "ankle", "heel", "mtp",
+                                                         "toe")),
+                     tuple((f"R_{seg}", f"{seg}_{side}", f"{origin}_{side}")
+                           for seg, origin in (("thigh", "hip"), ("shank", "knee"),
+                                               ("foot", "ankle"), ("toes", "mtp"))))
+              for side in ("left", "right")}
+_ARM_ORIGINS = tuple((f"{seg}_{side}", f"{origin}_{side}") for side in ("left", "right")
+                     for seg, origin in (("upper_arm", "shoulder"), ("forearm", "elbow"),
+                                         ("hand", "wrist")))
+
+
 def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
     """The human pose of snapshot ``s`` (module docstring); ``clearance`` [share of h1]
     lifts the swinging foot."""
@@ -258,29 +270,27 @@ def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
     placed = {leg.side: place_leg(leg, _hip(sup, leg.side), G, sup.st) for leg in sup.legs}
     off: Vec = (0.0, 0.0, 0.0) if s.offset is None else (
         float(s.offset[0]), float(s.offset[1]), float(s.offset[2]))
-    pelvis = _world(S, off, sup.P)
     flat_ground = s.slope == 0.0 and sup.turn.straight
+    same = flat_ground and off == (0.0, 0.0, 0.0)  # the slope frame is the world's
+    pelvis = sup.P if same else _world(S, off, sup.P)
     joints: dict[str, Vec] = {"pelvis": pelvis}
     frames: dict[str, Mat] = {"pelvis": sup.R_pw}
     origins: dict[str, Vec] = {"pelvis": pelvis, "torso": pelvis}
     for side, leg in placed.items():
-        for k in ("hip", "knee", "ankle", "heel", "mtp", "toe"):
-            joints[f"{k}_{side}"] = _world(S, off, leg[k])
-        for seg, origin in (("thigh", "hip"), ("shank", "knee"), ("foot", "ankle"),
-                            ("toes", "mtp")):
-            frames[f"{seg}_{side}"] = leg["R_" + seg] if flat_ground else mat_mul(
-                S, leg["R_" + seg])
-            origins[f"{seg}_{side}"] = joints[f"{origin}_{side}"]
+        joint_names, segment_names = _LEG_NAMES[side]
+        for k, name in joint_names:
+            joints[name] = leg[k] if same else _world(S, off, leg[k])
+        for k, name, origin in segment_names:
+            frames[name] = leg[k] if flat_ground else mat_mul(S, leg[k])
+            origins[name] = joints[origin]
     T = sup.turn
     upper_j, upper_f = upper_body(s.body, pelvis, sup.rotation, s.torso_angle, sup.phases,
                                   sup.st, (T.trunk, T.head, T.lean))
     joints.update(upper_j)
     frames.update(upper_f)
     origins["head"] = joints["neck"]
-    for side in ("left", "right"):
-        for seg, origin in (("upper_arm", "shoulder"), ("forearm", "elbow"),
-                            ("hand", "wrist")):
-            origins[f"{seg}_{side}"] = joints[f"{origin}_{side}"]
+    for name, origin in _ARM_ORIGINS:
+        origins[name] = joints[origin]
     angles = clinical_angles(frames, T.walk)
     contacts = {lead.side: True, trail.side: not trail.in_air}
     flat = {side: abs(leg["pitch"]) < FLAT for side, leg in placed.items()}
