@@ -70,10 +70,11 @@ class RolledFoot(NamedTuple):  # a tuple: built every frame (a third of a frozen
     toe: tuple[float, float]
 
 
-def _turn(p: tuple[float, float], c: tuple[float, float], theta: float) -> tuple[float, float]:
-    """``p`` turned about ``c`` by pitch ``theta`` (heel up +: points behind ``c`` rise)."""
+def _turn(p: tuple[float, float], c: tuple[float, float], cs: float, sn: float
+          ) -> tuple[float, float]:
+    """``p`` turned about ``c`` by the pitch ``theta`` with ``cs, sn = cos(theta),
+    sin(theta)`` (heel up +: points behind ``c`` rise)."""
     du, dw = p[0] - c[0], p[1] - c[1]
-    cs, sn = math.cos(theta), math.sin(theta)
     return c[0] + cs * du + sn * dw, c[1] - sn * du + cs * dw
 
 
@@ -87,50 +88,58 @@ def _forefoot(g: FootGeometry, pitch: float) -> tuple[float, tuple[float, float]
     return tp, (g.length - g.toes * math.cos(tp), g.toes * math.sin(tp))
 
 
-def _about_ball(mtp: tuple[float, float], d: tuple[float, float], pitch: float
+def _about_ball(mtp: tuple[float, float], d: tuple[float, float], cs: float, sn: float
                 ) -> tuple[float, float]:
-    """The point ``d`` from the ball of the flat foot, turned about the ball by ``pitch``."""
-    return _turn((mtp[0] + d[0], mtp[1] + d[1]), mtp, pitch)
+    """The point ``d`` from the ball of the flat foot, turned about the ball."""
+    return _turn((mtp[0] + d[0], mtp[1] + d[1]), mtp, cs, sn)
 
 
-def _ankle(g: FootGeometry, mtp: tuple[float, float], pitch: float) -> tuple[float, float]:
-    """The ankle of a foot heel up by ``pitch`` on its ball ``mtp``."""
-    return _about_ball(mtp, (g.heel - g.mtp, g.ankle_height), pitch)
+def _ankle(g: FootGeometry, pitch: float, mtp: tuple[float, float], cs: float, sn: float
+           ) -> tuple[float, float]:
+    """The ankle of the foot on the ground at ``pitch`` (cosine ``cs``, sine ``sn``):
+    turned about the heel toes up, about the ball ``mtp`` heel up."""
+    if pitch < 0.0:  # heel rocker
+        return _turn((g.heel, g.ankle_height), (0.0, 0.0), cs, sn)
+    return _about_ball(mtp, (g.heel - g.mtp, g.ankle_height), cs, sn)
 
 
 def ankle_at(g: FootGeometry, pitch: float) -> tuple[float, float]:
     """The ankle ``(u, w)`` [m] of the foot on the ground at ``pitch`` [rad]: ``roll(g,
     pitch).ankle`` without the other points (the rolling foot's root-finds)."""
-    if pitch < 0.0:  # heel rocker
-        return _turn((g.heel, g.ankle_height), (0.0, 0.0), pitch)
-    return _ankle(g, _forefoot(g, pitch)[1], pitch)
+    mtp = _forefoot(g, pitch)[1] if pitch >= 0.0 else (g.mtp, 0.0)
+    return _ankle(g, pitch, mtp, math.cos(pitch), math.sin(pitch))
 
 
 def roll(g: FootGeometry, pitch: float) -> RolledFoot:
     """The foot on the ground at ``pitch`` [rad] (module docstring)."""
+    cs, sn = math.cos(pitch), math.sin(pitch)
     if pitch < 0.0:  # heel rocker
-        mtp = _turn((g.mtp, 0.0), (0.0, 0.0), pitch)
-        return RolledFoot(pitch, pitch, (0.0, 0.0), ankle_at(g, pitch), mtp, _toe(g, mtp, pitch))
+        mtp = _turn((g.mtp, 0.0), (0.0, 0.0), cs, sn)
+        return RolledFoot(pitch, pitch, (0.0, 0.0), _ankle(g, pitch, mtp, cs, sn), mtp,
+                          _toe(g, mtp, cs, sn))
     tp, mtp = _forefoot(g, pitch)
-    heel = _about_ball(mtp, (-g.mtp, 0.0), pitch)
-    return RolledFoot(pitch, tp, heel, _ankle(g, mtp, pitch), mtp, (g.length, 0.0))
+    heel = _about_ball(mtp, (-g.mtp, 0.0), cs, sn)
+    return RolledFoot(pitch, tp, heel, _ankle(g, pitch, mtp, cs, sn), mtp, (g.length, 0.0))
 
 
 def hanging(g: FootGeometry, pitch: float, toe_bend: float) -> RolledFoot:
     """A foot in the air at ``pitch`` [rad] with its toes bent by ``toe_bend`` [rad],
     points relative to the ankle."""
     ankle = (0.0, 0.0)
-    heel = _turn((-g.heel, -g.ankle_height), ankle, pitch)
-    mtp = _turn((g.mtp - g.heel, -g.ankle_height), ankle, pitch)
-    return RolledFoot(pitch, pitch - toe_bend, heel, ankle, mtp,
-                      _toe(g, mtp, pitch - toe_bend))
+    cs, sn = math.cos(pitch), math.sin(pitch)
+    heel = _turn((-g.heel, -g.ankle_height), ankle, cs, sn)
+    mtp = _turn((g.mtp - g.heel, -g.ankle_height), ankle, cs, sn)
+    tp = pitch - toe_bend
+    return RolledFoot(pitch, tp, heel, ankle, mtp, _toe(g, mtp, math.cos(tp), math.sin(tp)))
 
 
 def toes_at(g: FootGeometry, foot: RolledFoot, toe_pitch: float) -> RolledFoot:
     """``foot`` with its toe segment at pitch ``toe_pitch`` [rad] (tip down +)."""
     return RolledFoot(foot.pitch, toe_pitch, foot.heel, foot.ankle, foot.mtp,
-                      _toe(g, foot.mtp, toe_pitch))
+                      _toe(g, foot.mtp, math.cos(toe_pitch), math.sin(toe_pitch)))
 
 
-def _toe(g: FootGeometry, mtp: tuple[float, float], toe_pitch: float) -> tuple[float, float]:
-    return mtp[0] + g.toes * math.cos(toe_pitch), mtp[1] - g.toes * math.sin(toe_pitch)
+def _toe(g: FootGeometry, mtp: tuple[float, float], cs: float, sn: float
+         ) -> tuple[float, float]:
+    """The toe tip of toes at the pitch of cosine ``cs``, sine ``sn`` from the ball."""
+    return mtp[0] + g.toes * cs, mtp[1] - g.toes * sn
