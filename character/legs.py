@@ -72,6 +72,7 @@ class Geometry:
     r_max: float
     r_contact: float
     height: float
+    r_land: float  # hip-ankle distance at LAND_KNEE [m]
 
 
 @lru_cache(maxsize=64)
@@ -79,7 +80,7 @@ def geometry(body: Body) -> Geometry:
     Lt, Ls = body.thigh_length, body.shank_length
     return Geometry(FootGeometry.of(body), Lt, Ls, body.h1, body.pelvis_width,
                      leg_reach(Lt, Ls, SOFT_REACH), leg_reach(Lt, Ls, MIN_KNEE),
-                     leg_reach(Lt, Ls, CONTACT_REACH), body.height)
+                     leg_reach(Lt, Ls, CONTACT_REACH), body.height, leg_reach(Lt, Ls, LAND_KNEE))
 
 
 class Leg(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
@@ -117,7 +118,7 @@ def contact_leg(side: str, c: LegCycle, point: tuple[float, float], G: Geometry,
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
     # the highest pelvis it reaches: at the template pitch with LAND_KNEE (as a landing
     # leg does), and in pre-swing, where the pitch adapts, rolled as far as a foot goes
-    reach = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, LAND_KNEE))
+    reach = hold_height(p0, up, off, ankle, G.r_land)
     pre = tp.preswing_weight(c.u, c.strike)
     if pre > 0.0:  # ... with the pre-swing knee, the foot rolled at most as far as it goes
         far = ankle_at(G.foot, MAX_PITCH if pitch >= 0.0 else -0.5 * MAX_PITCH)
@@ -185,7 +186,7 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     u_land = (s - 1.0) * scale
     knee = max(tp.knee_preference_dir(u_land, st, f), LAND_KNEE)
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
-    reach = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, LAND_KNEE)) + (
+    reach = hold_height(p0, up, off, ankle, G.r_land) + (
         LAND_SLACK * G.l * tp.landing_slack(s, st))
     return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
                True, bend)
