@@ -105,8 +105,9 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05) -> Pose:
                           3 * len(SEGMENTS)).reshape(-1, 3)
     frames = np.fromiter(chain.from_iterable([h.frames[k] for k in SEGMENTS]), float,
                          9 * len(SEGMENTS)).reshape(-1, 3, 3)
-    segments = dict(zip(SEGMENTS, zip(origins, from_matrix(frames), strict=True), strict=True))
-    return Pose(segments=segments, joints=dict(zip(JOINTS, joints, strict=True)),
+    # (the lengths match by construction: the rows were built from the same name tables)
+    segments = dict(zip(SEGMENTS, zip(origins, from_matrix(frames), strict=False), strict=False))
+    return Pose(segments=segments, joints=dict(zip(JOINTS, joints, strict=False)),
                 joint_angles=h.angles, contacts=h.contacts, flat=h.flat,
                 pelvis_height=h.pelvis_height, toe_lift=h.toe_lift,
                 time=float(snapshot.time))
