@@ -314,8 +314,13 @@ def roll_to(leg: Leg, hip: Vec, G: Geometry, distance: float, pitch: float) -> R
     on_ball = pitch >= 0.0
     a, b = (0.0, MAX_PITCH) if on_ball else (-0.5 * MAX_PITCH, 0.0)
 
-    def gap(p: float) -> float:
-        return norm(sub(leg.place.point(ankle_at(G.foot, p)), hip)) - distance
+    (heel_x, heel_y, _), (fwd_x, fwd_y, _) = leg.place.heel, leg.place.forward
+    hip_x, hip_y, hip_z = hip
+
+    def gap(p: float) -> float:  # |place.point(ankle) - hip| - distance, written out
+        u, w = ankle_at(G.foot, p)
+        d0, d1, d2 = heel_x + u * fwd_x - hip_x, heel_y + u * fwd_y - hip_y, w - hip_z
+        return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - distance
 
     p0 = _circle_pitch(leg, hip, G, distance, on_ball)
     if p0 is not None and a <= p0 <= b:
