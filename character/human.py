@@ -119,11 +119,20 @@ def _slope(phi: float) -> Mat:
 
 def _frame(s: Snapshot) -> Mat:
     """The snapshot's frame -> world (``threelp.frames.rotation``; the slope's alone when
-    it has no heading)."""
+    it has no heading).  Memoized: a stride keeps its heading, slope and frame yaw, the
+    three things the rotation depends on."""
     if s.heading == 0.0 and s.frame_yaw == 0.0:
         return _slope(s.slope)
-    R = world.rotation(s)
-    return tuple(float(v) for v in R.ravel())
+    key = (s.heading, s.slope, s.frame_yaw)
+    hit = _FRAMES.get(key)
+    if hit is None:
+        if len(_FRAMES) > 64:
+            _FRAMES.clear()
+        hit = _FRAMES[key] = tuple(float(v) for v in world.rotation(s).ravel())
+    return hit
+
+
+_FRAMES: dict[tuple[float, float, float], Mat] = {}  # memo of _frame
 
 
 def _turn(s: Snapshot, t: float, gravity: float) -> _Turn:
