@@ -50,7 +50,7 @@ from character.smooth import smax, smin
 from character.style import Style, forward_weight, speed_factor
 from character.turning import LEAD, body_yaw, lean, swing_foot_yaw, walk_rate
 from character.upper_body import upper_body
-from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, rot_x, rot_y, rot_z
+from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, moved, rot_x, rot_y, rot_z
 from threelp import frames as world
 from threelp.walker import Snapshot
 
@@ -248,15 +248,6 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
     return out
 
 
-def _world(S: Mat, off: Vec, p: Vec) -> Vec:
-    """``S p + off``; ``S`` a rotation about y (the slope's) or any (a heading's)."""
-    if S[1] == 0.0 and S[3] == 0.0 and S[5] == 0.0 and S[7] == 0.0:
-        return (S[0] * p[0] + S[2] * p[2] + off[0], p[1] + off[1],
-                S[6] * p[0] + S[8] * p[2] + off[2])
-    x, y, z = mat_vec(S, p)
-    return (x + off[0], y + off[1], z + off[2])
-
-
 # per side: (place_leg key, joint name) and (place_leg frame key, segment, its origin joint)
 _LEG_NAMES = {side: (tuple((k, f"{k}_{side}") for k in ("hip", "knee", "ankle", "heel", "mtp",
                                                          "toe")),
@@ -281,14 +272,14 @@ def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
         float(s.offset[0]), float(s.offset[1]), float(s.offset[2]))
     flat_ground = s.slope == 0.0 and sup.turn.straight
     same = flat_ground and off == (0.0, 0.0, 0.0)  # the slope frame is the world's
-    pelvis = sup.P if same else _world(S, off, sup.P)
+    pelvis = sup.P if same else moved(off, S, sup.P)
     joints: dict[str, Vec] = {"pelvis": pelvis}
     frames: dict[str, Mat] = {"pelvis": sup.R_pw}
     origins: dict[str, Vec] = {"pelvis": pelvis, "torso": pelvis}
     for side, leg in placed.items():
         joint_names, segment_names = _LEG_NAMES[side]
         for k, name in joint_names:
-            joints[name] = leg[k] if same else _world(S, off, leg[k])
+            joints[name] = leg[k] if same else moved(off, S, leg[k])
         for k, name, origin in segment_names:
             frames[name] = leg[k] if flat_ground else mat_mul(S, leg[k])
             origins[name] = joints[origin]
