@@ -38,7 +38,7 @@ from itertools import chain
 import numpy as np
 
 from character.clinical import CLINICAL
-from character.human import human_pose
+from character.human import ORIGINS, human_pose
 from threelp.errors import ParameterError
 from threelp.rotation import from_matrix
 from threelp.walker import Snapshot
@@ -62,6 +62,7 @@ BONES = (("pelvis", "neck"), ("neck", "head_top"), ("hip_left", "hip_right"),
                         ("ankle", "mtp"), ("heel", "mtp"), ("mtp", "toe"),
                         ("shoulder", "elbow"), ("elbow", "wrist"), ("wrist", "fingertip"))))
 ANGLES = CLINICAL
+_ORIGIN_ROWS = np.array([JOINTS.index(ORIGINS[k]) for k in SEGMENTS])  # rows of the joints
 CLEARANCE_RANGE = (0.0, 0.5)  # swing-foot lift [share of h1] that pose() accepts
 
 
@@ -101,8 +102,7 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05) -> Pose:
     # one array each, rows as views (np.fromiter on the flat floats: no per-tuple parsing)
     joints = np.fromiter(chain.from_iterable([h.joints[k] for k in JOINTS]), float,
                          3 * len(JOINTS)).reshape(-1, 3)
-    origins = np.fromiter(chain.from_iterable([h.origins[k] for k in SEGMENTS]), float,
-                          3 * len(SEGMENTS)).reshape(-1, 3)
+    origins = joints[_ORIGIN_ROWS]  # every segment's origin is one of its joints
     frames = np.fromiter(chain.from_iterable([h.frames[k] for k in SEGMENTS]), float,
                          9 * len(SEGMENTS)).reshape(-1, 3, 3)
     # (the lengths match by construction: the rows were built from the same name tables)

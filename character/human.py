@@ -54,7 +54,7 @@ from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, moved, rot_x, r
 from threelp import frames as world
 from threelp.walker import Snapshot
 
-__all__ = ["HumanPose", "human_pose"]
+__all__ = ["ORIGINS", "HumanPose", "human_pose"]
 
 Z_SMOOTH = 0.01  # blend width of the pelvis-height minimum [h1]
 FLAT = 1e-3  # a foot within this pitch [rad] of the ground is flat
@@ -248,16 +248,19 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
     return out
 
 
-# per side: (place_leg key, joint name) and (place_leg frame key, segment, its origin joint)
+# per side: (place_leg key, joint name) and (place_leg frame key, segment)
 _LEG_NAMES = {side: (tuple((k, f"{k}_{side}") for k in ("hip", "knee", "ankle", "heel", "mtp",
                                                          "toe")),
-                     tuple((f"R_{seg}", f"{seg}_{side}", f"{origin}_{side}")
-                           for seg, origin in (("thigh", "hip"), ("shank", "knee"),
-                                               ("foot", "ankle"), ("toes", "mtp"))))
+                     tuple((f"R_{seg}", f"{seg}_{side}")
+                           for seg in ("thigh", "shank", "foot", "toes")))
               for side in ("left", "right")}
-_ARM_ORIGINS = tuple((f"{seg}_{side}", f"{origin}_{side}") for side in ("left", "right")
-                     for seg, origin in (("upper_arm", "shoulder"), ("forearm", "elbow"),
-                                         ("hand", "wrist")))
+# segment -> the joint its frame's origin is at (the table of ``character.conversion``)
+ORIGINS: dict[str, str] = {
+    "pelvis": "pelvis", "torso": "pelvis", "head": "neck",
+    **{f"{seg}_{side}": f"{joint}_{side}" for side in ("left", "right")
+       for seg, joint in (("thigh", "hip"), ("shank", "knee"), ("foot", "ankle"),
+                          ("toes", "mtp"), ("upper_arm", "shoulder"), ("forearm", "elbow"),
+                          ("hand", "wrist"))}}
 
 
 def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
@@ -275,22 +278,18 @@ def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
     pelvis = sup.P if same else moved(off, S, sup.P)
     joints: dict[str, Vec] = {"pelvis": pelvis}
     frames: dict[str, Mat] = {"pelvis": sup.R_pw}
-    origins: dict[str, Vec] = {"pelvis": pelvis, "torso": pelvis}
     for side, leg in placed.items():
         joint_names, segment_names = _LEG_NAMES[side]
         for k, name in joint_names:
             joints[name] = leg[k] if same else moved(off, S, leg[k])
-        for k, name, origin in segment_names:
+        for k, name in segment_names:
             frames[name] = leg[k] if flat_ground else mat_mul(S, leg[k])
-            origins[name] = joints[origin]
     T = sup.turn
     upper_j, upper_f = upper_body(s.body, pelvis, sup.rotation, s.torso_angle, sup.phases,
                                   sup.st, (T.trunk, T.head, T.lean))
     joints.update(upper_j)
     frames.update(upper_f)
-    origins["head"] = joints["neck"]
-    for name, origin in _ARM_ORIGINS:
-        origins[name] = joints[origin]
+    origins = {seg: joints[joint] for seg, joint in ORIGINS.items()}
     angles = clinical_angles(frames, T.walk)
     contacts = {lead.side: True, trail.side: not trail.in_air}
     flat = {side: abs(leg["pitch"]) < FLAT for side, leg in placed.items()}
