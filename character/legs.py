@@ -31,14 +31,15 @@ from character.foot import (
     roll,
     toes_at,
 )
+from character.rolling import MAX_PITCH, roll_to
 from character.smooth import hermite, saturate, smax, smin, smoothstep
 from character.style import Style
 from character.support import Placement, hold_height, leg_reach
-from character.vec import Mat, Vec, add, axpy, col, dot, norm, sub, unit
+from character.vec import Mat, Vec, add, axpy, col, norm, sub, unit
 from threelp.body import Body
 
 __all__ = ["LAND_ALIGN", "LAND_SLACK", "LEAVE_ALIGN", "TOE_OUT", "Geometry", "Leg",
-           "contact_leg", "geometry", "place_leg", "reaching_foot", "roll_to", "swing_leg"]
+           "contact_leg", "geometry", "place_leg", "reaching_foot", "swing_leg"]
 
 TOE_OUT = math.radians(6.0)  # foot progression angle [rad], toes out (Perry ch. 4)
 LAND_SLACK = 0.3  # how far above its reach a swinging leg lets the pelvis be [h1]
@@ -47,7 +48,6 @@ SOFT_REACH = math.radians(12.0)  # a swinging leg's reach saturates from this kn
 MIN_KNEE = math.radians(0.5)  # ... toward this one
 LAND_KNEE = math.radians(3.0)  # the least knee flexion a landing leg holds the pelvis with
 CONTACT_REACH = math.radians(2.0)  # a loaded leg raises its heel from this knee [rad]
-MAX_PITCH = math.radians(85.0)  # ... at most to this pitch, then the foot lifts
 TOE_SOFT = math.radians(1.0)  # blend of the toe tip's ground limit [rad]
 FOOT_GAP = 0.08  # lateral room a swinging foot keeps from the stance foot [height]
 LAND_ALIGN = 0.15  # swing share before landing over which it comes back onto its 3LP point
@@ -277,80 +277,6 @@ def _place_swing(leg: Leg, hip: Vec, G: Geometry, st: Style, lo: float
     return foot, ankle, ik
 
 
-def _circle_pitch(leg: Leg, hip: Vec, G: Geometry, distance: float, on_ball: bool
-                  ) -> float | None:
-    """The pitch [rad] that puts the ankle ``distance`` [m] from ``hip`` if the foot
-    turned about a fixed pivot (the flat foot's ball, heel up, or its heel, toes up):
-    the ankle runs on a circle about the pivot in the foot's plane, so the law of
-    cosines gives it in closed form; None if no pitch reaches."""
-    g = G.foot
-    pu = g.mtp if on_ball else 0.0
-    du, dw = g.heel - pu, g.ankle_height  # ankle from the pivot, flat
-    lever = math.hypot(du, dw)
-    rel = sub(hip, leg.place.heel)
-    hu = dot(rel, leg.place.forward) - pu
-    hl = dot(rel, leg.place.left)
-    hw = rel[2]
-    rho = math.hypot(hu, hw)
-    if rho < 1e-9:
-        return None
-    c = (rho * rho + lever * lever + hl * hl - distance * distance) / (2.0 * rho * lever)
-    if not -1.0 <= c <= 1.0:
-        return None
-    gam = math.atan2(hw, hu)
-    beta = gam + math.acos(c) if on_ball else gam - math.acos(c)
-    pitch = math.atan2(dw, du) - beta
-    return (pitch + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def roll_to(leg: Leg, hip: Vec, G: Geometry, distance: float, pitch: float) -> RolledFoot:
-    """The loaded foot rolled so that its ankle is ``distance`` [m] from ``hip``: on its
-    ball (heel up, ``[0, MAX_PITCH]``) if ``pitch`` >= 0, on its heel (toes up,
-    ``[-MAX_PITCH / 2, 0]``) otherwise.  The hip-ankle distance is monotone over either
-    range.  While the pivot stays put the closed form of ``_circle_pitch`` is exact;
-    where the toes' rocker lifts the ball (``character.foot``) a few secant steps from
-    it converge; a bisection is the fallback; the end of the range nearest to the root
-    if there is none."""
-    on_ball = pitch >= 0.0
-    a, b = (0.0, MAX_PITCH) if on_ball else (-0.5 * MAX_PITCH, 0.0)
-
-    (heel_x, heel_y, _), (fwd_x, fwd_y, _) = leg.place.heel, leg.place.forward
-    hip_x, hip_y, hip_z = hip
-
-    def gap(p: float) -> float:  # |place.point(ankle) - hip| - distance, written out
-        u, w = ankle_at(G.foot, p)
-        d0, d1, d2 = heel_x + u * fwd_x - hip_x, heel_y + u * fwd_y - hip_y, w - hip_z
-        return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - distance
-
-    p0 = _circle_pitch(leg, hip, G, distance, on_ball)
-    if p0 is not None and a <= p0 <= b:
-        if not on_ball or p0 <= TOE_BEND - 2.0 * TOE_BEND_SOFT:  # the pivot is fixed
-            return roll(G.foot, p0)
-        p1, f1 = p0, gap(p0)
-        p2 = min(p0 + 0.02, b)
-        f2 = gap(p2)
-        for _ in range(8):  # secant steps on the true rolling foot
-            if abs(f2) < 1e-10 or f2 == f1:
-                break
-            p1, f1, p2 = p2, f2, min(max(p2 - f2 * (p2 - p1) / (f2 - f1), a), b)
-            f2 = gap(p2)
-        if abs(f2) < 1e-9:
-            return roll(G.foot, p2)
-    fa, fb = gap(a), gap(b)
-    if fa * fb > 0.0:  # no pitch reaches exactly: the nearer end
-        return roll(G.foot, a if abs(fa) < abs(fb) else b)
-    for _ in range(40):
-        m = 0.5 * (a + b)
-        fm = gap(m)
-        if (fm > 0.0) == (fa > 0.0):
-            a, fa = m, fm
-        else:
-            b = m
-        if b - a < 1e-9:
-            break
-    return roll(G.foot, 0.5 * (a + b))
-
-
 def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
     """The loaded foot: at its template pitch in stance; late in stance (from
     ``templates.KNEE_DRIVEN`` before the opposite heel strike) turning to the pitch at
@@ -365,7 +291,8 @@ def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
     b = tp.knee_driven_weight(c.u, c.strike)
     if b > 0.0:
         knee = tp.driven_knee(c.u, c.strike, st)
-        driven = roll_to(leg, hip, G, leg_reach(G.thigh, G.shank, knee), foot.pitch)
+        driven = roll_to(leg.place, G.foot, hip, leg_reach(G.thigh, G.shank, knee),
+                         foot.pitch)
         # the heel sinks at most HEEL_DROP below the template (the knee takes the rest)
         lowest = foot.pitch - HEEL_DROP
         pitch = smax(driven.pitch, lowest, HEEL_DROP_SOFT)
@@ -374,7 +301,7 @@ def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
     if d0 <= G.r_contact:
         return foot
     target = saturate(d0, 0.0, G.r_max, G.r_max - G.r_contact)
-    return roll_to(leg, hip, G, target, foot.pitch)
+    return roll_to(leg.place, G.foot, hip, target, foot.pitch)
 
 
 def _swing_foot(leg: Leg, hip: Vec, ankle: Vec, G: Geometry, st: Style

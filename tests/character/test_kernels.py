@@ -16,8 +16,9 @@ from scipy.spatial.transform import Rotation
 from character.chain import two_link
 from character.cycle import leg_cycles
 from character.foot import FootGeometry, ankle_at, roll
-from character.legs import MAX_PITCH, contact_leg, geometry, roll_to
+from character.legs import contact_leg, geometry
 from character.pelvis_motion import pelvis_orientation
+from character.rolling import MAX_PITCH, roll_to
 from character.style import Style
 from character.vec import frame, moved, turn_y
 from threelp.body import Body
@@ -136,7 +137,7 @@ def test_the_rolling_foot_reaches_the_distance_it_is_asked_for(target, elevation
     up = np.array([0.0, 0.0, 1.0])
     direction = math.cos(elevation) * fwd + math.sin(elevation) * up + side * np.cross(up, fwd)
     hip = tuple(ankle + (dist * (1.6 if beyond else 1.0)) * direction / np.linalg.norm(direction))
-    foot = roll_to(leg, hip, G, dist, target)
+    foot = roll_to(leg.place, G.foot, hip, dist, target)
 
     def gap(p: float) -> float:
         a = leg.place.point(roll(G.foot, p).ankle)
