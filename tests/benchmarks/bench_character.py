@@ -23,11 +23,21 @@ def benchmarks(h: Harness) -> None:
 
     it = iter(snaps * 100)
     t_human = median_time(lambda: human_pose(next(it)), repeat=2000)
+    turning = Walker.from_parameters(GaitParameters(speed=1.0))
+    turning.set(turn_rate=0.5)
+    turn_snaps = []
+    for _ in range(600):
+        turn_snaps.append(turning.snapshot())
+        turning.advance(1 / 60)
+    it = iter(turn_snaps * 100)
+    t_turn = median_time(lambda: pose(next(it)), repeat=2000)
     t_snap = median_time(w.snapshot, repeat=1000)
     h.record("Walker.advance(1/60) (baseline)", t_adv)
     h.record("character.pose(snapshot): legs, toes, pelvis 3D, arms, clinical angles",
              t_pose, target=100e-6, baseline_name="advance(1/60)", baseline_seconds=t_adv)
     h.record("character.human.human_pose(snapshot) (tuples, no numpy output)", t_human,
+             baseline_name="advance(1/60)", baseline_seconds=t_adv)
+    h.record("character.pose(snapshot), turning 0.5 rad/s at 1 m/s", t_turn,
              baseline_name="advance(1/60)", baseline_seconds=t_adv)
     h.record("Walker.snapshot()", t_snap, baseline_name="advance(1/60)",
              baseline_seconds=t_adv)
