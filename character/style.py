@@ -118,21 +118,21 @@ class Style(NamedTuple):  # a tuple: built every frame (a third of a frozen data
         a ``slope`` [rad]: uphill the landing leg arrives and loads with its knee bent
         ``UPHILL_KNEE`` times the slope more (seed 001 section 5.3: people meet the
         higher ground with a flexed knee)."""
-        base, below, above = _table()
-        rate = below if k < 1.0 else above
+        below, above = _table()
         x = k - 1.0
-        st = cls(k, forward, *[b + m * x for b, m in zip(base, rate, strict=True)])
+        st = cls._make((k, forward, *[b + m * x for b, m in (below if k < 1.0 else above)]))
         if slope > 0.0:
             extra = UPHILL_KNEE * slope
             st = st._replace(knee_strike=st.knee_strike + extra,
-                         knee_loading=st.knee_loading + extra)
+                             knee_loading=st.knee_loading + extra)
         return st
 
 
 @lru_cache(maxsize=1)
-def _table() -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
-    """``FREE`` in ``Style`` field order, angles converted to radians."""
+def _table() -> tuple[tuple[tuple[float, float], ...], tuple[tuple[float, float], ...]]:
+    """``FREE`` in ``Style`` field order, angles converted to radians: the (value, slope)
+    pairs below free speed and above it."""
     names = Style._fields[2:]
     rows = [FREE[n] if n in _SHARES else tuple(math.radians(v) for v in FREE[n])
             for n in names]
-    return tuple(r[0] for r in rows), tuple(r[1] for r in rows), tuple(r[2] for r in rows)
+    return tuple((r[0], r[1]) for r in rows), tuple((r[0], r[2]) for r in rows)
