@@ -21,7 +21,7 @@ from typing import NamedTuple
 __all__ = ["LegCycle", "leg_cycles"]
 
 
-class LegCycle(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class LegCycle(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """One leg's place in its gait cycle (module docstring)."""
 
     phi: float  # gait-cycle phase, 0 = own heel strike

@@ -58,7 +58,7 @@ class FootGeometry:
         return math.hypot(self.heel, self.ankle_height)
 
 
-class RolledFoot(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class RolledFoot(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """Points ``(u, w)`` [m] of a foot rolled by ``pitch`` [rad] (heel up +) about its
     heel or ball, and the toe segment's own pitch ``toe_pitch`` [rad]."""
 

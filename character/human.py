@@ -77,7 +77,7 @@ class HumanPose:
     toe_lift: float
 
 
-class _Support(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class _Support(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """The lower body of a snapshot before the legs are placed."""
 
     st: Style
@@ -92,7 +92,7 @@ class _Support(NamedTuple):  # a tuple: built every frame (a third of a frozen d
     legs: tuple[Leg, Leg]  # (stance leg, other leg)
 
 
-class _Turn(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class _Turn(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """World yaws [rad] of the walking direction, pelvis, trunk and head, and the lean
     into the turn [rad] (``character.turning``; all 0 walking straight)."""
 

@@ -83,7 +83,7 @@ def geometry(body: Body) -> Geometry:
                      leg_reach(Lt, Ls, CONTACT_REACH), body.height, leg_reach(Lt, Ls, LAND_KNEE))
 
 
-class Leg(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class Leg(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """One leg's foot: its cycle, placement, rolled or hanging foot and ankle."""
 
     side: str

@@ -79,7 +79,7 @@ def speed_factor(v: float, g: float, l: float) -> float:
     return saturate(vs / FREE_FROUDE, 0.0, K_MAX, 0.3)
 
 
-class Style(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class Style(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """Template parameters at speed factor ``k`` (``FREE``; angles [rad])."""
 
     k: float

@@ -28,7 +28,7 @@ __all__ = ["FOOT_ANCHOR", "Placement", "hold_height", "leg_reach"]
 FOOT_ANCHOR = 0.7  # 3LP foot point along the foot, heel 0 .. toe 1 [foot lengths]
 
 
-class Placement(NamedTuple):  # a tuple: built every frame (a third of a frozen dataclass)
+class Placement(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """A flat foot on the ground: ``heel`` on it, unit ``forward`` along it, ``left`` =
     normal x forward (slope frame)."""
 
