@@ -19,7 +19,7 @@ from functools import lru_cache
 from typing import NamedTuple
 
 from character import templates as tp
-from character.chain import chain_frames, two_link
+from character.chain import two_link_frames
 from character.cycle import LegCycle
 from character.foot import (
     TOE_BEND,
@@ -237,8 +237,7 @@ Chain = tuple[Vec, Vec, Mat, Mat]  # knee, the ankle reached, thigh and shank fr
 def _ik(hip: Vec, ankle: Vec, G: Geometry, fwd: Vec) -> Chain:
     """The leg from ``hip`` to ``ankle``, its knee bending along ``fwd``
     (``character.chain``)."""
-    knee, reached = two_link(hip, ankle, G.thigh, G.shank, fwd)
-    return (knee, reached, *chain_frames(hip, knee, reached, fwd))
+    return two_link_frames(hip, ankle, G.thigh, G.shank, fwd)
 
 
 def _place_swing(leg: Leg, hip: Vec, G: Geometry, st: Style, lo: float
