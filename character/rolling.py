@@ -79,6 +79,8 @@ def roll_to(place: Placement, g: FootGeometry, hip: Vec, distance: float, pitch:
     fa, fb = gap(a), gap(b)
     if fa * fb > 0.0:  # no pitch reaches exactly: the nearer end
         return roll(g, a if abs(fa) < abs(fb) else b)
+    if fa == 0.0 or fb == 0.0:  # an end reaches exactly (the bisection below needs a sign)
+        return roll(g, a if fa == 0.0 else b)
     for _ in range(40):
         m = 0.5 * (a + b)
         fm = gap(m)

@@ -13,7 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from character.chain import two_link
+from character.chain import chain_frames, two_link, two_link_frames
 from character.cycle import leg_cycles
 from character.foot import FootGeometry, ankle_at, roll
 from character.legs import contact_leg, geometry
@@ -150,3 +150,36 @@ def test_the_rolling_foot_reaches_the_distance_it_is_asked_for(target, elevation
         assert abs(gap(foot.pitch)) < 1e-9
     else:
         assert foot.pitch == (lo if abs(gaps[0]) < abs(gaps[-1]) else hi)
+
+
+@given(st.tuples(COORD, COORD, COORD), st.floats(0.2, 0.95), st.floats(-1.0, 1.0),
+       st.floats(-1.0, 1.0))
+def test_two_link_frames_are_the_frames_of_the_chain(end, reach, lean, up):
+    """The fused solve gives the joints of ``two_link`` and right-handed orthonormal
+    frames, z along each segment (distal to proximal), y the hinge: at right angles to
+    both segments, on the side of ``bend x (ankle - hip)``; where the bend is well away
+    from the chain, the ``chain_frames`` (Gram-Schmidt) of the joints."""
+    d = np.asarray(end)
+    if np.linalg.norm(d) < 1e-3:
+        return
+    hip = (0.1, -0.2, 0.9)
+    ankle = tuple(np.asarray(hip) + reach * d / np.linalg.norm(d))
+    bend = (1.0, lean, up)
+    knee, reached, R_thigh, R_shank = two_link_frames(hip, ankle, G.thigh, G.shank, bend)
+    assert (knee, reached) == two_link(hip, ankle, G.thigh, G.shank, bend)
+    u = np.subtract(reached, hip) / np.linalg.norm(np.subtract(reached, hip))
+    b = np.asarray(bend) - (np.asarray(bend) @ u) * u
+    refs = chain_frames(hip, knee, reached, bend)
+    for R, ref, (p, q) in zip((R_thigh, R_shank), refs, ((hip, knee), (knee, reached)),
+                              strict=True):
+        M = _mat(R)
+        np.testing.assert_allclose(M.T @ M, np.eye(3), atol=1e-12)
+        assert np.linalg.det(M) > 0.0
+        seg = np.subtract(p, q)
+        np.testing.assert_allclose(M[:, 2], seg / np.linalg.norm(seg), atol=1e-12)
+        assert abs(M[:, 1] @ np.subtract(knee, hip)) < 1e-12
+        assert abs(M[:, 1] @ np.subtract(reached, hip)) < 1e-12
+        if np.linalg.norm(b) > 1e-9:  # (a bend along the chain leaves the side open)
+            assert M[:, 1] @ np.cross(b, u) > 0.0
+        if np.linalg.norm(b) > 0.1:
+            np.testing.assert_allclose(M, _mat(ref), atol=1e-12)
