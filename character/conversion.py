@@ -33,11 +33,12 @@ Clinical joint angles: ``character.clinical`` (one table of names and signs).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import chain
 
 import numpy as np
 
 from character.clinical import CLINICAL
-from character.human import human_pose
+from character.human import ORIGINS, human_pose
 from threelp.errors import ParameterError
 from threelp.rotation import from_matrix
 from threelp.walker import Snapshot
@@ -61,6 +62,7 @@ BONES = (("pelvis", "neck"), ("neck", "head_top"), ("hip_left", "hip_right"),
                         ("ankle", "mtp"), ("heel", "mtp"), ("mtp", "toe"),
                         ("shoulder", "elbow"), ("elbow", "wrist"), ("wrist", "fingertip"))))
 ANGLES = CLINICAL
+_ORIGIN_ROWS = np.array([JOINTS.index(ORIGINS[k]) for k in SEGMENTS])  # rows of the joints
 CLEARANCE_RANGE = (0.0, 0.5)  # swing-foot lift [share of h1] that pose() accepts
 
 
@@ -97,11 +99,15 @@ def pose(snapshot: Snapshot, *, clearance: float = 0.05) -> Pose:
     if not lo <= float(clearance) <= hi:
         raise ParameterError("clearance", clearance, lo, hi, "", "a fraction of h1")
     h = human_pose(snapshot, float(clearance))
-    joints = np.array([h.joints[k] for k in JOINTS])  # one array, rows as views
-    origins = np.array([h.origins[k] for k in SEGMENTS])
-    quats = from_matrix(np.array([h.frames[k] for k in SEGMENTS]).reshape(-1, 3, 3))
-    segments = {k: (origins[i], quats[i]) for i, k in enumerate(SEGMENTS)}
-    return Pose(segments=segments, joints={k: joints[i] for i, k in enumerate(JOINTS)},
+    # one array each, rows as views (np.fromiter on the flat floats: no per-tuple parsing)
+    joints = np.fromiter(chain.from_iterable([h.joints[k] for k in JOINTS]), float,
+                         3 * len(JOINTS)).reshape(-1, 3)
+    origins = joints[_ORIGIN_ROWS]  # every segment's origin is one of its joints
+    frames = np.fromiter(chain.from_iterable([h.frames[k] for k in SEGMENTS]), float,
+                         9 * len(SEGMENTS)).reshape(-1, 3, 3)
+    # (the lengths match by construction: the rows were built from the same name tables)
+    segments = dict(zip(SEGMENTS, zip(origins, from_matrix(frames), strict=False), strict=False))
+    return Pose(segments=segments, joints=dict(zip(JOINTS, joints, strict=False)),
                 joint_angles=h.angles, contacts=h.contacts, flat=h.flat,
                 pelvis_height=h.pelvis_height, toe_lift=h.toe_lift,
                 time=float(snapshot.time))

@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from character.clinical import clinical_angles
 from character.cycle import leg_cycles
@@ -49,11 +50,11 @@ from character.smooth import smax, smin
 from character.style import Style, forward_weight, speed_factor
 from character.turning import LEAD, body_yaw, lean, swing_foot_yaw, walk_rate
 from character.upper_body import upper_body
-from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, rot_x, rot_y, rot_z
+from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, moved, rot_x, rot_y, rot_z
 from threelp import frames as world
 from threelp.walker import Snapshot
 
-__all__ = ["HumanPose", "human_pose"]
+__all__ = ["ORIGINS", "HumanPose", "human_pose"]
 
 Z_SMOOTH = 0.01  # blend width of the pelvis-height minimum [h1]
 FLAT = 1e-3  # a foot within this pitch [rad] of the ground is flat
@@ -76,8 +77,7 @@ class HumanPose:
     toe_lift: float
 
 
-@dataclass(frozen=True, slots=True)
-class _Support:
+class _Support(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """The lower body of a snapshot before the legs are placed."""
 
     st: Style
@@ -92,8 +92,7 @@ class _Support:
     legs: tuple[Leg, Leg]  # (stance leg, other leg)
 
 
-@dataclass(frozen=True, slots=True)
-class _Turn:
+class _Turn(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """World yaws [rad] of the walking direction, pelvis, trunk and head, and the lean
     into the turn [rad] (``character.turning``; all 0 walking straight)."""
 
@@ -120,11 +119,20 @@ def _slope(phi: float) -> Mat:
 
 def _frame(s: Snapshot) -> Mat:
     """The snapshot's frame -> world (``threelp.frames.rotation``; the slope's alone when
-    it has no heading)."""
+    it has no heading).  Memoized: a stride keeps its heading, slope and frame yaw, the
+    three things the rotation depends on."""
     if s.heading == 0.0 and s.frame_yaw == 0.0:
         return _slope(s.slope)
-    R = world.rotation(s)
-    return tuple(float(v) for v in R.ravel())
+    key = (s.heading, s.slope, s.frame_yaw)
+    hit = _FRAMES.get(key)
+    if hit is None:
+        if len(_FRAMES) > 64:
+            _FRAMES.clear()
+        hit = _FRAMES[key] = tuple(float(v) for v in world.rotation(s).ravel())
+    return hit
+
+
+_FRAMES: dict[tuple[float, float, float], Mat] = {}  # memo of _frame
 
 
 def _turn(s: Snapshot, t: float, gravity: float) -> _Turn:
@@ -148,20 +156,20 @@ def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
              start: tuple[float, float] | None = None) -> _Support:
     """Cycle, style, pelvis orientation, feet and pelvis height at stride time ``t``
     (steps 1-4 of the module docstring)."""
-    q = s.q
+    q = s.q.tolist()  # Python floats: numpy scalars cost ten times more in the sums below
     stance, other = ("right", "left") if s.d >= 0 else ("left", "right")
     lead_c, other_c = leg_cycles(t, s.t_ds, _t_ss(s))
     phases = {stance: lead_c.phi, other: other_c.phi}
     gravity = s.model.gravity if s.model is not None else 9.81
     turn = _turn(s, t, gravity)
-    v = float(q[8]) if turn.speed is None else turn.speed  # the same seen from either
+    v = q[8] if turn.speed is None else turn.speed  # the same seen from either
     # frame at a turning touch-down
     st = Style.of(speed_factor(v, gravity, G.l), forward_weight(v, gravity, G.l), s.slope)
     tilt, obliquity, rotation = pelvis_angles(phases["right"], st)
     R_pw = pelvis_orientation(tilt, obliquity, rotation)
     if turn.straight:
         S = _slope(s.slope)
-        R_ps = mat_mul(_slope(-s.slope), R_pw)  # the pelvis in the slope frame
+        R_ps = R_pw if s.slope == 0.0 else mat_mul(_slope(-s.slope), R_pw)  # in the slope frame
     else:  # yawed with the body, rolled into the turn
         R_pw = mat_mul(mat_mul(rot_z(turn.pelvis), rot_x(-turn.lean)), R_pw)
         S = _frame(s)
@@ -170,15 +178,15 @@ def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
             "right": mat_vec(R_ps, (0.0, -G.w / 2, 0.0))}
     Z = G.l * math.cos(s.slope)
     tan_phi = math.tan(s.slope)
-    p0 = (float(q[2]), float(q[3]), Z)
-    x2, x3 = (float(q[0]), float(q[1])), (float(q[4]), float(q[5]))
+    p0 = (q[2], q[3], Z)
+    x2, x3 = (q[0], q[1]), (q[4], q[5])
     lead = contact_leg(stance, lead_c, x3, G, st, (p0, tan_phi, offs[stance]),
                        s.stance_yaw)
     if other_c.contact:
         trail = contact_leg(other, other_c, x2, G, st, (p0, tan_phi, offs[other]),
                             s.swing_yaw)
     else:
-        trail = swing_leg(other, other_c, x2, (float(q[6]), float(q[7])), x3, G, st,
+        trail = swing_leg(other, other_c, x2, (q[6], q[7]), x3, G, st,
                           (p0, tan_phi, offs[other]), clearance, start,
                           swing_foot_yaw(other_c.s, s.swing_yaw, s.landing_yaw))
     share = lead.weight + trail.weight
@@ -240,13 +248,19 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
     return out
 
 
-def _world(S: Mat, off: Vec, p: Vec) -> Vec:
-    """``S p + off``; ``S`` a rotation about y (the slope's) or any (a heading's)."""
-    if S[1] == 0.0 and S[3] == 0.0 and S[5] == 0.0 and S[7] == 0.0:
-        return (S[0] * p[0] + S[2] * p[2] + off[0], p[1] + off[1],
-                S[6] * p[0] + S[8] * p[2] + off[2])
-    x, y, z = mat_vec(S, p)
-    return (x + off[0], y + off[1], z + off[2])
+# per side: (place_leg key, joint name) and (place_leg frame key, segment)
+_LEG_NAMES = {side: (tuple((k, f"{k}_{side}") for k in ("hip", "knee", "ankle", "heel", "mtp",
+                                                         "toe")),
+                     tuple((f"R_{seg}", f"{seg}_{side}")
+                           for seg in ("thigh", "shank", "foot", "toes")))
+              for side in ("left", "right")}
+# segment -> the joint its frame's origin is at (the table of ``character.conversion``)
+ORIGINS: dict[str, str] = {
+    "pelvis": "pelvis", "torso": "pelvis", "head": "neck",
+    **{f"{seg}_{side}": f"{joint}_{side}" for side in ("left", "right")
+       for seg, joint in (("thigh", "hip"), ("shank", "knee"), ("foot", "ankle"),
+                          ("toes", "mtp"), ("upper_arm", "shoulder"), ("forearm", "elbow"),
+                          ("hand", "wrist"))}}
 
 
 def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
@@ -259,29 +273,23 @@ def human_pose(s: Snapshot, clearance: float = 0.05) -> HumanPose:
     placed = {leg.side: place_leg(leg, _hip(sup, leg.side), G, sup.st) for leg in sup.legs}
     off: Vec = (0.0, 0.0, 0.0) if s.offset is None else (
         float(s.offset[0]), float(s.offset[1]), float(s.offset[2]))
-    pelvis = _world(S, off, sup.P)
     flat_ground = s.slope == 0.0 and sup.turn.straight
+    same = flat_ground and off == (0.0, 0.0, 0.0)  # the slope frame is the world's
+    pelvis = sup.P if same else moved(off, S, sup.P)
     joints: dict[str, Vec] = {"pelvis": pelvis}
     frames: dict[str, Mat] = {"pelvis": sup.R_pw}
-    origins: dict[str, Vec] = {"pelvis": pelvis, "torso": pelvis}
     for side, leg in placed.items():
-        for k in ("hip", "knee", "ankle", "heel", "mtp", "toe"):
-            joints[f"{k}_{side}"] = _world(S, off, leg[k])
-        for seg, origin in (("thigh", "hip"), ("shank", "knee"), ("foot", "ankle"),
-                            ("toes", "mtp")):
-            frames[f"{seg}_{side}"] = leg["R_" + seg] if flat_ground else mat_mul(
-                S, leg["R_" + seg])
-            origins[f"{seg}_{side}"] = joints[f"{origin}_{side}"]
+        joint_names, segment_names = _LEG_NAMES[side]
+        for k, name in joint_names:
+            joints[name] = leg[k] if same else moved(off, S, leg[k])
+        for k, name in segment_names:
+            frames[name] = leg[k] if flat_ground else mat_mul(S, leg[k])
     T = sup.turn
     upper_j, upper_f = upper_body(s.body, pelvis, sup.rotation, s.torso_angle, sup.phases,
                                   sup.st, (T.trunk, T.head, T.lean))
     joints.update(upper_j)
     frames.update(upper_f)
-    origins["head"] = joints["neck"]
-    for side in ("left", "right"):
-        for seg, origin in (("upper_arm", "shoulder"), ("forearm", "elbow"),
-                            ("hand", "wrist")):
-            origins[f"{seg}_{side}"] = joints[f"{origin}_{side}"]
+    origins = {seg: joints[joint] for seg, joint in ORIGINS.items()}
     angles = clinical_angles(frames, T.walk)
     contacts = {lead.side: True, trail.side: not trail.in_air}
     flat = {side: abs(leg["pitch"]) < FLAT for side, leg in placed.items()}

@@ -16,19 +16,30 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 from character import templates as tp
-from character.chain import chain_frames, two_link
+from character.chain import two_link_frames
 from character.cycle import LegCycle
-from character.foot import TOE_BEND, TOE_BEND_SOFT, FootGeometry, RolledFoot, hanging, roll, toes_at
+from character.foot import (
+    TOE_BEND,
+    TOE_BEND_SOFT,
+    FootGeometry,
+    RolledFoot,
+    ankle_at,
+    hanging,
+    roll,
+    toes_at,
+)
+from character.rolling import MAX_PITCH, roll_to
 from character.smooth import hermite, saturate, smax, smin, smoothstep
 from character.style import Style
 from character.support import Placement, hold_height, leg_reach
-from character.vec import Vec, add, axpy, col, dot, frame, norm, sub, unit
+from character.vec import Mat, Vec, add, axpy, col, norm, sub, unit
 from threelp.body import Body
 
 __all__ = ["LAND_ALIGN", "LAND_SLACK", "LEAVE_ALIGN", "TOE_OUT", "Geometry", "Leg",
-           "contact_leg", "geometry", "place_leg", "reaching_foot", "roll_to", "swing_leg"]
+           "contact_leg", "geometry", "place_leg", "reaching_foot", "swing_leg"]
 
 TOE_OUT = math.radians(6.0)  # foot progression angle [rad], toes out (Perry ch. 4)
 LAND_SLACK = 0.3  # how far above its reach a swinging leg lets the pelvis be [h1]
@@ -37,7 +48,6 @@ SOFT_REACH = math.radians(12.0)  # a swinging leg's reach saturates from this kn
 MIN_KNEE = math.radians(0.5)  # ... toward this one
 LAND_KNEE = math.radians(3.0)  # the least knee flexion a landing leg holds the pelvis with
 CONTACT_REACH = math.radians(2.0)  # a loaded leg raises its heel from this knee [rad]
-MAX_PITCH = math.radians(85.0)  # ... at most to this pitch, then the foot lifts
 TOE_SOFT = math.radians(1.0)  # blend of the toe tip's ground limit [rad]
 FOOT_GAP = 0.08  # lateral room a swinging foot keeps from the stance foot [height]
 LAND_ALIGN = 0.15  # swing share before landing over which it comes back onto its 3LP point
@@ -62,6 +72,7 @@ class Geometry:
     r_max: float
     r_contact: float
     height: float
+    r_land: float  # hip-ankle distance at LAND_KNEE [m]
 
 
 @lru_cache(maxsize=64)
@@ -69,11 +80,10 @@ def geometry(body: Body) -> Geometry:
     Lt, Ls = body.thigh_length, body.shank_length
     return Geometry(FootGeometry.of(body), Lt, Ls, body.h1, body.pelvis_width,
                      leg_reach(Lt, Ls, SOFT_REACH), leg_reach(Lt, Ls, MIN_KNEE),
-                     leg_reach(Lt, Ls, CONTACT_REACH), body.height)
+                     leg_reach(Lt, Ls, CONTACT_REACH), body.height, leg_reach(Lt, Ls, LAND_KNEE))
 
 
-@dataclass(frozen=True, slots=True)
-class Leg:
+class Leg(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
     """One leg's foot: its cycle, placement, rolled or hanging foot and ankle."""
 
     side: str
@@ -85,7 +95,7 @@ class Leg:
     weight: float  # 0 .. 1: its share of holding the pelvis (templates.support_weight)
     reach: float  # the highest pelvis height [m] at which it still reaches its foot
     in_air: bool
-    start_pitch: float = 0.0  # pitch [rad] with which a swinging foot left the ground
+    toe_bend: float = 0.0  # MTP bend [rad] of a swinging foot (templates.toe_bend)
 
 
 def _yaw(side: str) -> float:
@@ -108,12 +118,12 @@ def contact_leg(side: str, c: LegCycle, point: tuple[float, float], G: Geometry,
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
     # the highest pelvis it reaches: at the template pitch with LAND_KNEE (as a landing
     # leg does), and in pre-swing, where the pitch adapts, rolled as far as a foot goes
-    reach = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, LAND_KNEE))
+    reach = hold_height(p0, up, off, ankle, G.r_land)
     pre = tp.preswing_weight(c.u, c.strike)
     if pre > 0.0:  # ... with the pre-swing knee, the foot rolled at most as far as it goes
-        far = roll(G.foot, MAX_PITCH if pitch >= 0.0 else -0.5 * MAX_PITCH)
+        far = ankle_at(G.foot, MAX_PITCH if pitch >= 0.0 else -0.5 * MAX_PITCH)
         r_pre = leg_reach(G.thigh, G.shank, knee)
-        reach += pre * max(hold_height(p0, up, off, pl.point(far.ankle), r_pre) - reach, 0.0)
+        reach += pre * max(hold_height(p0, up, off, pl.point(far), r_pre) - reach, 0.0)
     # ... and it lets go over the last LIFT of stance, as a swinging leg starts loose
     reach += LAND_SLACK * G.l * smoothstep((c.u - 1.0 + LIFT) / LIFT)
     return Leg(side, c, pl, r, ankle, hold, tp.support_weight(c.u, c.strike), reach, False)
@@ -152,7 +162,7 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     eps = 1e-4
     ends = []
     for pitch, rate in ((p_to, r_to), (p_hs, r_hs)):
-        a0, a1 = roll(g, pitch).ankle, roll(g, pitch + eps).ankle
+        a0, a1 = ankle_at(g, pitch), ankle_at(g, pitch + eps)
         ends.append((a0, (a1[0] - a0[0]) / eps * rate * scale,
                      (a1[1] - a0[1]) / eps * rate * scale))
     (a_to, mu0, mw0), (a_hs, mu1, mw1) = ends
@@ -168,17 +178,18 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     ankle = pl.point((u, w))
     pitch = saturate(tp.swing_pitch(s, p_to, r_to * scale, p_hs, r_hs * scale),
                      -0.5 * MAX_PITCH, MAX_PITCH, math.radians(10.0))
-    foot = hanging(g, pitch, tp.toe_bend(s, _bend(g, p_to), _bend(g, p_hs)))
+    bend = tp.toe_bend(s, _bend(g, p_to), _bend(g, p_hs))
+    foot = hanging(g, pitch, bend)
     p0, up, off = hip_at
     # the landing leg's preference continued before heel strike (at heel strike: the
     # stance leg's), and the pelvis must let it reach its ankle target as it lands
     u_land = (s - 1.0) * scale
     knee = max(tp.knee_preference_dir(u_land, st, f), LAND_KNEE)
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
-    reach = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, LAND_KNEE)) + (
+    reach = hold_height(p0, up, off, ankle, G.r_land) + (
         LAND_SLACK * G.l * tp.landing_slack(s, st))
     return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
-               True, p_to)
+               True, bend)
 
 
 def _bend(g: FootGeometry, pitch: float) -> float:
@@ -191,35 +202,9 @@ def place_leg(leg: Leg, hip: Vec, G: Geometry, st: Style) -> dict:
     (``R_thigh``, ``R_shank``, ``R_foot``, ``R_toes``) of one leg with its hip at ``hip``
     (slope frame), and its foot ``pitch``."""
     fwd = leg.place.forward
-    ankle = leg.ankle
     lo = abs(G.thigh - G.shank) + 1e-6
-    if leg.in_air:  # a swinging knee never snaps straight: its reach saturates, fading
-        # out as the foot lands (the landing height already lets it reach)
-        d = norm(sub(ankle, hip))
-        keep = smoothstep((leg.cycle.s - 0.75) / 0.25)
-        d_soft = d - (1.0 - keep) * (d - saturate(d, lo, G.r_max, G.r_max - G.r_soft))
-        ankle = axpy(d_soft, unit(sub(ankle, hip)), hip)
-        foot = _swing_foot(leg, hip, ankle, G, st)
-        low = min(foot.toe[1], foot.heel[1], foot.mtp[1]) + ankle[2]
-        w = tp.clearance_weight(leg.cycle.s)
-        bump = tp.swing_bump(leg.cycle.s)[0]
-        margin = G.l * max(TOE_MARGIN * bump, MIN_TOE_CLEARANCE * w)
-        width = 0.01 * G.l * max(bump, w) + 1e-9  # 0 at toe off and heel strike: no jump
-        lift = _ramp(margin - low + 0.5 * width, width)
-        if lift > 0.0:  # toes or heel too low: raise the foot, then turn it again
-            ankle = (ankle[0], ankle[1], ankle[2] + lift)
-            foot = _swing_foot(leg, hip, ankle, G, st)
-        # toes up as far as the ankle still leaves them too low
-        foot = _clear_toes(foot, ankle[2], G.l * MIN_TOE_CLEARANCE * w, w, G.foot)
-        if lift > 0.0:
-            low2 = min(foot.heel[1], foot.mtp[1]) + ankle[2]
-            if low2 < 0.0:  # turning it again lowered it: raise by what is missing
-                ankle = (ankle[0], ankle[1], ankle[2] - low2)
-        # the toe tip never dips below the ground: the toes bend up to touch it instead
-        h_ball = ankle[2] + foot.mtp[1]
-        tp_max = math.asin(max(-1.0, min(1.0, h_ball / G.foot.toes)))
-        if foot.toe_pitch > tp_max - TOE_SOFT:
-            foot = toes_at(G.foot, foot, smin(foot.toe_pitch, tp_max, TOE_SOFT))
+    if leg.in_air:
+        foot, ankle, ik = _place_swing(leg, hip, G, st, lo)
         pts = {k: (ankle[0] + uw[0] * fwd[0], ankle[1] + uw[0] * fwd[1], ankle[2] + uw[1])
                for k, uw in (("heel", foot.heel), ("mtp", foot.mtp), ("toe", foot.toe))}
     else:
@@ -233,87 +218,62 @@ def place_leg(leg: Leg, hip: Vec, G: Geometry, st: Style) -> dict:
                              unit(sub(ankle, hip)), hip), ankle)
             ankle = add(ankle, shift)
             pts = {k: add(v, shift) for k, v in pts.items()}
-    knee, reached = two_link(hip, ankle, G.thigh, G.shank, fwd)
+        ik = _ik(hip, ankle, G, fwd)
+    knee, reached, R_thigh, R_shank = ik
     if reached != ankle:  # beyond the leg's full reach: the foot comes with the ankle
         shift = sub(reached, ankle)
         pts = {k: add(v, shift) for k, v in pts.items()}
-    ankle = reached
-    R_thigh, R_shank = chain_frames(hip, knee, ankle, fwd)
-    out: dict = {"hip": hip, "knee": knee, "ankle": ankle, **pts}
+    out: dict = {"hip": hip, "knee": knee, "ankle": reached, **pts}
     out["R_thigh"], out["R_shank"] = R_thigh, R_shank
-    out["R_foot"] = frame(_pitched_up(fwd, foot.pitch), leg.place.left)
-    out["R_toes"] = frame(_pitched_up(fwd, foot.toe_pitch), leg.place.left)
+    out["R_foot"] = _foot_frame(fwd, foot.pitch)
+    out["R_toes"] = _foot_frame(fwd, foot.toe_pitch)
     out["pitch"] = foot.pitch
     return out
 
 
-def _circle_pitch(leg: Leg, hip: Vec, G: Geometry, distance: float, on_ball: bool
-                  ) -> float | None:
-    """The pitch [rad] that puts the ankle ``distance`` [m] from ``hip`` if the foot
-    turned about a fixed pivot (the flat foot's ball, heel up, or its heel, toes up):
-    the ankle runs on a circle about the pivot in the foot's plane, so the law of
-    cosines gives it in closed form; None if no pitch reaches."""
-    g = G.foot
-    pu = g.mtp if on_ball else 0.0
-    du, dw = g.heel - pu, g.ankle_height  # ankle from the pivot, flat
-    lever = math.hypot(du, dw)
-    rel = sub(hip, leg.place.heel)
-    hu = dot(rel, leg.place.forward) - pu
-    hl = dot(rel, leg.place.left)
-    hw = rel[2]
-    rho = math.hypot(hu, hw)
-    if rho < 1e-9:
-        return None
-    c = (rho * rho + lever * lever + hl * hl - distance * distance) / (2.0 * rho * lever)
-    if not -1.0 <= c <= 1.0:
-        return None
-    gam = math.atan2(hw, hu)
-    beta = gam + math.acos(c) if on_ball else gam - math.acos(c)
-    pitch = math.atan2(dw, du) - beta
-    return (pitch + math.pi) % (2.0 * math.pi) - math.pi
+Chain = tuple[Vec, Vec, Mat, Mat]  # knee, the ankle reached, thigh and shank frames
 
 
-def roll_to(leg: Leg, hip: Vec, G: Geometry, distance: float, pitch: float) -> RolledFoot:
-    """The loaded foot rolled so that its ankle is ``distance`` [m] from ``hip``: on its
-    ball (heel up, ``[0, MAX_PITCH]``) if ``pitch`` >= 0, on its heel (toes up,
-    ``[-MAX_PITCH / 2, 0]``) otherwise.  The hip-ankle distance is monotone over either
-    range.  While the pivot stays put the closed form of ``_circle_pitch`` is exact;
-    where the toes' rocker lifts the ball (``character.foot``) a few secant steps from
-    it converge; a bisection is the fallback; the end of the range nearest to the root
-    if there is none."""
-    on_ball = pitch >= 0.0
-    a, b = (0.0, MAX_PITCH) if on_ball else (-0.5 * MAX_PITCH, 0.0)
+def _ik(hip: Vec, ankle: Vec, G: Geometry, fwd: Vec) -> Chain:
+    """The leg from ``hip`` to ``ankle``, its knee bending along ``fwd``
+    (``character.chain``)."""
+    return two_link_frames(hip, ankle, G.thigh, G.shank, fwd)
 
-    def gap(p: float) -> float:
-        return norm(sub(leg.place.point(roll(G.foot, p).ankle), hip)) - distance
 
-    p0 = _circle_pitch(leg, hip, G, distance, on_ball)
-    if p0 is not None and a <= p0 <= b:
-        if not on_ball or p0 <= TOE_BEND - 2.0 * TOE_BEND_SOFT:  # the pivot is fixed
-            return roll(G.foot, p0)
-        p1, f1 = p0, gap(p0)
-        p2 = min(p0 + 0.02, b)
-        f2 = gap(p2)
-        for _ in range(8):  # secant steps on the true rolling foot
-            if abs(f2) < 1e-10 or f2 == f1:
-                break
-            p1, f1, p2 = p2, f2, min(max(p2 - f2 * (p2 - p1) / (f2 - f1), a), b)
-            f2 = gap(p2)
-        if abs(f2) < 1e-9:
-            return roll(G.foot, p2)
-    fa, fb = gap(a), gap(b)
-    if fa * fb > 0.0:  # no pitch reaches exactly: the nearer end
-        return roll(G.foot, a if abs(fa) < abs(fb) else b)
-    for _ in range(40):
-        m = 0.5 * (a + b)
-        fm = gap(m)
-        if (fm > 0.0) == (fa > 0.0):
-            a, fa = m, fm
-        else:
-            b = m
-        if b - a < 1e-9:
-            break
-    return roll(G.foot, 0.5 * (a + b))
+def _place_swing(leg: Leg, hip: Vec, G: Geometry, st: Style, lo: float
+                 ) -> tuple[RolledFoot, Vec, Chain]:
+    """The swinging foot, its ankle and the leg reaching it (``place_leg``): a swinging
+    knee never snaps straight (its reach saturates, fading out as the foot lands: the
+    landing height already lets it reach), the foot turns with its shank, and toes and
+    heel clear the ground."""
+    ankle = leg.ankle
+    d = norm(sub(ankle, hip))
+    keep = smoothstep((leg.cycle.s - 0.75) / 0.25)
+    d_soft = d - (1.0 - keep) * (d - saturate(d, lo, G.r_max, G.r_max - G.r_soft))
+    ankle = axpy(d_soft, unit(sub(ankle, hip)), hip)
+    foot, ik = _swing_foot(leg, hip, ankle, G, st)
+    low = min(foot.toe[1], foot.heel[1], foot.mtp[1]) + ankle[2]
+    w = tp.clearance_weight(leg.cycle.s)
+    bump = tp.swing_bump(leg.cycle.s)[0]
+    margin = G.l * max(TOE_MARGIN * bump, MIN_TOE_CLEARANCE * w)
+    width = 0.01 * G.l * max(bump, w) + 1e-9  # 0 at toe off and heel strike: no jump
+    lift = _ramp(margin - low + 0.5 * width, width)
+    if lift > 0.0:  # toes or heel too low: raise the foot, then turn it again
+        ankle = (ankle[0], ankle[1], ankle[2] + lift)
+        foot, ik = _swing_foot(leg, hip, ankle, G, st)
+    # toes up as far as the ankle still leaves them too low
+    foot = _clear_toes(foot, ankle[2], G.l * MIN_TOE_CLEARANCE * w, w, G.foot)
+    if lift > 0.0:
+        low2 = min(foot.heel[1], foot.mtp[1]) + ankle[2]
+        if low2 < 0.0:  # turning it again lowered it: raise by what is missing
+            ankle = (ankle[0], ankle[1], ankle[2] - low2)
+            ik = _ik(hip, ankle, G, leg.place.forward)
+    # the toe tip never dips below the ground: the toes bend up to touch it instead
+    h_ball = ankle[2] + foot.mtp[1]
+    tp_max = math.asin(max(-1.0, min(1.0, h_ball / G.foot.toes)))
+    if foot.toe_pitch > tp_max - TOE_SOFT:
+        foot = toes_at(G.foot, foot, smin(foot.toe_pitch, tp_max, TOE_SOFT))
+    return foot, ankle, ik
 
 
 def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
@@ -330,7 +290,8 @@ def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
     b = tp.knee_driven_weight(c.u, c.strike)
     if b > 0.0:
         knee = tp.driven_knee(c.u, c.strike, st)
-        driven = roll_to(leg, hip, G, leg_reach(G.thigh, G.shank, knee), foot.pitch)
+        driven = roll_to(leg.place, G.foot, hip, leg_reach(G.thigh, G.shank, knee),
+                         foot.pitch)
         # the heel sinks at most HEEL_DROP below the template (the knee takes the rest)
         lowest = foot.pitch - HEEL_DROP
         pitch = smax(driven.pitch, lowest, HEEL_DROP_SOFT)
@@ -339,22 +300,21 @@ def reaching_foot(leg: Leg, hip: Vec, G: Geometry, st: Style) -> RolledFoot:
     if d0 <= G.r_contact:
         return foot
     target = saturate(d0, 0.0, G.r_max, G.r_max - G.r_contact)
-    return roll_to(leg, hip, G, target, foot.pitch)
+    return roll_to(leg.place, G.foot, hip, target, foot.pitch)
 
 
-def _swing_foot(leg: Leg, hip: Vec, ankle: Vec, G: Geometry, st: Style) -> RolledFoot:
+def _swing_foot(leg: Leg, hip: Vec, ankle: Vec, G: Geometry, st: Style
+                ) -> tuple[RolledFoot, Chain]:
     """The swinging foot with its ankle at ``ankle``: ``swing_pitch`` blended with the
-    pitch that puts the ankle at ``templates.swing_ankle`` from the shank."""
-    fwd = leg.place.forward
-    knee, ankle = two_link(hip, ankle, G.thigh, G.shank, fwd)
-    x_shank = col(chain_frames(hip, knee, ankle, fwd)[1], 0)
+    pitch that puts the ankle at ``templates.swing_ankle`` from the shank; and the leg
+    reaching it."""
+    ik = _ik(hip, ankle, G, leg.place.forward)
+    x_shank = col(ik[3], 0)
     s = leg.cycle.s
     neutral = -math.asin(max(-1.0, min(1.0, x_shank[2])))
     w = tp.neutral_weight(s, st)
     pitch = (1.0 - w) * leg.foot.pitch + w * (neutral - tp.swing_ankle(s, st))
-    _, _, p_hs, _ = tp.swing_ends(st, st.forward)
-    return hanging(G.foot, pitch, tp.toe_bend(s, _bend(G.foot, leg.start_pitch),
-                                              _bend(G.foot, p_hs)))
+    return hanging(G.foot, pitch, leg.toe_bend), ik
 
 
 def _clear_toes(foot: RolledFoot, z: float, margin: float, w: float,
@@ -383,10 +343,13 @@ def _clear_toes(foot: RolledFoot, z: float, margin: float, w: float,
     return hanging(g, foot.pitch - w * (foot.pitch - smin(foot.pitch, cap, TOE_SOFT)), bend)
 
 
-def _pitched_up(fwd: Vec, pitch: float) -> Vec:
-    """Up axis of a foot pitched by ``pitch`` [rad] (toes down +)."""
+def _foot_frame(fwd: Vec, pitch: float) -> Mat:
+    """The frame of a foot (or its toes) along the horizontal unit ``fwd``, pitched by
+    ``pitch`` [rad] (toes down +): x along the sole, y = left (``z x fwd``), z its up
+    axis ``(sin(pitch) fwd_xy, cos(pitch))``."""
     c, s = math.cos(pitch), math.sin(pitch)
-    return (s * fwd[0], s * fwd[1], c)
+    f0, f1 = fwd[0], fwd[1]
+    return (c * f0, -f1, s * f0, c * f1, f0, s * f1, -s, 0.0, c)
 
 
 def _ramp(x: float, r: float) -> float:

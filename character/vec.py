@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 __all__ = ["Mat", "Vec", "add", "axpy", "col", "cross", "dot", "frame", "mat_mul",
-           "mat_t_mul", "mat_vec", "norm", "rot_x", "rot_y", "rot_z", "scale",
-           "sub", "unit"]
+           "mat_t_mul", "mat_vec", "moved", "norm", "rot_x", "rot_y", "rot_z", "scale",
+           "sub", "turn_y", "unit"]
 
 Vec = tuple[float, float, float]
 Mat = tuple[float, float, float, float, float, float, float, float, float]
@@ -69,6 +69,13 @@ def mat_vec(m: Mat, v: Vec) -> Vec:
             m[6] * v[0] + m[7] * v[1] + m[8] * v[2])
 
 
+def moved(p: Vec, m: Mat, v: Vec) -> Vec:
+    """``p + m v``: the point ``v`` of a frame ``m`` with its origin at ``p``."""
+    return (p[0] + (m[0] * v[0] + m[1] * v[1] + m[2] * v[2]),
+            p[1] + (m[3] * v[0] + m[4] * v[1] + m[5] * v[2]),
+            p[2] + (m[6] * v[0] + m[7] * v[1] + m[8] * v[2]))
+
+
 def mat_mul(a: Mat, b: Mat) -> Mat:
     return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
             a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
@@ -107,12 +114,29 @@ def rot_z(a: float) -> Mat:
     return (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 
 
+def turn_y(m: Mat, a: float) -> Mat:
+    """``m rot_y(a)``: the frame ``m`` turned by ``a`` [rad] about its own y axis."""
+    c, s = math.cos(a), math.sin(a)
+    return (m[0] * c - m[2] * s, m[1], m[0] * s + m[2] * c,
+            m[3] * c - m[5] * s, m[4], m[3] * s + m[5] * c,
+            m[6] * c - m[8] * s, m[7], m[6] * s + m[8] * c)
+
+
 def frame(z: Vec, y_hint: Vec) -> Mat:
     """The right-handed frame with unit axis ``z`` and ``y`` as close to ``y_hint`` as
-    possible (Gram-Schmidt); columns x, y, z."""
-    z = unit(z, Z)
-    k = dot(y_hint, z)
-    y = unit((y_hint[0] - k * z[0], y_hint[1] - k * z[1], y_hint[2] - k * z[2]),
-             unit(cross(z, X), Y))
-    x = cross(y, z)
-    return (x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2])
+    possible (Gram-Schmidt; ``z x X`` if ``y_hint`` is along ``z``); columns x, y, z.
+    Written out in floats: it runs a dozen times a pose."""
+    z0, z1, z2 = z
+    n = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    if n < 1e-12:
+        z0, z1, z2 = Z
+    else:
+        z0, z1, z2 = z0 / n, z1 / n, z2 / n
+    k = y_hint[0] * z0 + y_hint[1] * z1 + y_hint[2] * z2
+    y0, y1, y2 = y_hint[0] - k * z0, y_hint[1] - k * z1, y_hint[2] - k * z2
+    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    if n < 1e-12:
+        y0, y1, y2 = unit(cross((z0, z1, z2), X), Y)
+    else:
+        y0, y1, y2 = y0 / n, y1 / n, y2 / n
+    return (y1 * z2 - y2 * z1, y0, z0, y2 * z0 - y0 * z2, y1, z1, y0 * z1 - y1 * z0, y2, z2)
