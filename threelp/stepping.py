@@ -36,10 +36,13 @@ The sagittal position of the landing decides whether the feet may cross (a foot 
 clear of the stance foot), which the convex QP cannot choose by itself; so capture
 stepping solves every landing time three times: free, landing at least a foot length
 ahead of the stance foot, and at least a foot length behind it (a crossover in front
-or behind, where the legs do not collide).  All candidates are solved together: a
-batched semismooth Newton iteration on the active constraints (each pass one small
-linear solve per candidate).  The least cost wins; a tie keeps the landing planned so
-far.
+or behind, where the legs do not collide); a crossover is taken only when the best free
+landing meets a limit (penalty above ``CROSSOVER_PENALTY``).  All candidates are solved
+together: a batched semismooth Newton iteration on the active constraints (each pass one
+small linear solve per candidate, ``QP_PASSES`` at most: fewer left the active sets
+unsettled, and the plan, the feet and the ground forces jumped from frame to frame under
+a push).  The least cost wins, but the landing time planned so far stays unless another
+is better by ``HOLD``.
 """
 
 from __future__ import annotations
@@ -63,9 +66,11 @@ TIMING_WEIGHT = 1e-3  # c_tau
 CAPTURE_WEIGHT = 10.0  # c: capture-point offset per h1 against the value norm
 REGULARIZE = 0.3  # share of the time-projection objective kept in capture stepping
 CANDIDATES = 9  # grid points of the landing time
-QP_PASSES = 10  # semismooth Newton passes on the soft constraints' active sets
+QP_PASSES = 20  # semismooth Newton passes on the soft constraints' active sets
 LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized objective
 VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
+CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
+HOLD = 0.05  # share of J by which another landing time must beat the planned one
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
@@ -156,12 +161,20 @@ class StepPlanner(StepLimits):
                                 force, search, rows, crossing)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
+        if crossing is not None:  # a crossover only where the free landing meets a limit
+            free_best = np.flatnonzero(crossing == 0.0)[np.argmin(J[crossing == 0.0])]
+            if pen[free_best] <= CROSSOVER_PENALTY:
+                J = np.where(crossing == 0.0, J, np.inf)
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts
             return np.asarray(current, dtype=float).copy(), tau, np.inf, np.inf
         i = int(np.argmin(J))
-        same = np.flatnonzero(taus == tau)  # ties keep the landing planned so far
-        if same.size and J[same[0]] <= J[i]:
-            i = int(same[0])
+        # the landing planned so far stays unless another is better by HOLD (a plan that
+        # flips between near-equal landings from frame to frame jerks the feet and forces)
+        same = np.flatnonzero((taus == tau) & np.isfinite(J))
+        if same.size:
+            k = int(same[np.argmin(J[same])])
+            if J[k] <= J[i] * (1.0 + HOLD):
+                i = k
         return u0[i] + Uz[i] @ z[i], float(taus[i]), float(J[i]), float(pen[i])
 
     def _landing_rows(self, turn: float, landing: np.ndarray | None
