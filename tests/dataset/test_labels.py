@@ -98,14 +98,23 @@ def test_grfs_carry_the_weight_in_single_support_on_flat_ground():
     assert np.isnan(cop_swing[single]).all()
 
 
+KINK = 0.5  # [N m]: a torque second difference beyond this is a re-plan (median 0.007)
+
+
 def smooth_frames(t: pa.Table) -> np.ndarray:
-    """Frames whose neighbours are in the same phase, stride and push (finite differences
-    across a switch see a jump in the acceleration)."""
+    """Frames whose neighbours are in the same phase, stride, push and control (finite
+    differences across a switch see a jump in the acceleration).  Within a phase every
+    joint torque changes smoothly, so a second difference beyond ``KINK`` is the
+    controller re-planning (under a push it re-plans at frame starts)."""
     phase = t["phase"].to_numpy(zero_copy_only=False)
     stride = t["stride"].to_numpy()
     push = vec(t, "push")
+    torques = np.column_stack([vec(t, f"{j}_torque_{s}") for j in ("hip", "ankle")
+                               for s in ("left", "right")])
+    kink = np.zeros(len(phase) - 1, bool)
+    kink[1:] = np.any(np.abs(np.diff(torques, 2, axis=0)) > KINK, axis=1)
     change = (phase[1:] != phase[:-1]) | (stride[1:] != stride[:-1]) | np.any(
-        push[1:] != push[:-1], axis=1)
+        push[1:] != push[:-1], axis=1) | kink
     ok = np.ones(len(phase), bool)
     for i in np.flatnonzero(change):
         ok[max(0, i - 2):i + 3] = False
@@ -161,7 +170,9 @@ def test_kinematics_events_and_contacts_are_the_recorded_clips():
 def test_a_fall_is_kept_and_flagged_or_skipped():
     push = {"start": 0.2, "duration": 1.0, "magnitude": 30.0, "direction": "backward"}
     d = spec_dict(dataset={"sampling": "grid", "clips": 1, "seconds": 3.0, "falls": "keep"})
-    d["parameters"], d["pushes"] = {"speed": 1.0}, [push, push]  # 60 % weight for 1 s
+    # 90 % of the weight for 1 s: beyond leaning into it (a / w^2 = 1.0 m > h1) and beyond
+    # catching it (60 % is held by leaning 0.67 m into the push)
+    d["parameters"], d["pushes"] = {"speed": 1.0}, [push, push, push]
     kept = make_clip(clip_tasks(parse_spec(d))[0])
     assert kept.row["fell"] and kept.row["status"] == "fell" and not kept.row["skipped"]
     assert 0.2 < kept.row["fall_time"] < 3.0 and kept.row["fall_reason"]
