@@ -32,30 +32,29 @@ from threelp.control import TimeProjection, mirror_Q, mirror_R
 from threelp.errors import (
     FallError,
     ParameterError,
-    check_array,
     check_instance,
     check_range,
 )
 from threelp.flow import stride_flow
-from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT, Gait
+from threelp.gait import Gait
 from threelp.model import Model
 from threelp.parameters import MAX_STEP, GaitParameters
 from threelp.pushes import Push, PushSchedule
 from threelp.snapshot import Snapshot, StepPlan, WalkerState, contact_inputs, slope_to_world
 from threelp.steering import WalkerSteering, check_turn_rate
 from threelp.symmetry import T
+from threelp.walker_falls import WalkerFalls
+from threelp.walker_pushes import PUSH_LIMIT, PUSH_TIME_LIMIT, WalkerPushes
 from threelp.walker_views import WalkerViews
 from threelp.yaw import stride_to_world
 
-__all__ = ["MAX_STEP", "GaitParameters", "Push", "Snapshot", "StepPlan", "Walker",
-           "WalkerState", "contact_inputs", "slope_to_world"]
+__all__ = ["MAX_STEP", "PUSH_LIMIT", "PUSH_TIME_LIMIT", "GaitParameters", "Push", "Snapshot",
+           "StepPlan", "Walker", "WalkerState", "contact_inputs", "slope_to_world"]
 
 _EPS = 1e-12
-PUSH_LIMIT = 2.0  # |force| per axis <= 2 x weight [N]
-PUSH_TIME_LIMIT = 60.0  # [s]: push start and duration
 
 
-class Walker(WalkerViews, WalkerSteering):
+class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
     """A 3LP walker: ``advance(dt)``, ``push(...)``, ``set(...)``, ``state``, ``fall``.
 
     ``Walker(model, gait)`` starts on the periodic orbit of ``gait`` at the beginning of a
@@ -160,11 +159,6 @@ class Walker(WalkerViews, WalkerSteering):
     def phase(self) -> str:
         return "double" if self.t < self.gait.t_ds else "single"
 
-    @property
-    def pushes(self) -> list[Push]:
-        """The push windows from now on (overlapping pushes merged into their sum)."""
-        return self._pushes.windows(self.time)
-
     def _inputs(self) -> np.ndarray:
         """``R`` in the current frame: periodic inputs + correction, mirrored for ``d = -1``."""
         R = self.gait.R.copy()
@@ -176,10 +170,6 @@ class Walker(WalkerViews, WalkerSteering):
         R[9] += F[1]
         return R
 
-    def push_force(self, time: float) -> np.ndarray:
-        """Total push force [N] (x, y) acting at walker time ``time`` [s]."""
-        return self._pushes.force(check_range("time", time, unit="s"))
-
     def _frame(self, q: np.ndarray) -> np.ndarray:
         """The state in the right-stance frame of the current stride."""
         return q if self.d == 1 else mirror_Q(q)
@@ -189,27 +179,6 @@ class Walker(WalkerViews, WalkerSteering):
         return self.controller._error(self._frame(self.q), min(self.t, self.gait.t_stride))
 
     # -- actions -------------------------------------------------------------------------
-    def push(self, force: tuple[float, float] | np.ndarray, duration: float,
-             start: float = 0.0) -> Push:
-        """Push the torso with ``force`` [N] (x, y) for ``duration`` [s] from ``start`` [s]
-        after now.  Pushes can span strides; overlapping pushes add (together within the
-        same limit, ``PUSH_LIMIT`` weights per axis).  Raises ``ParameterError`` for a bad
-        argument, when the pushes would add up beyond the limit or when too many push
-        windows are pending (``threelp.pushes``)."""
-        F = check_array("force", force, shape=(2,))
-        limit = PUSH_LIMIT * self.model.weight
-        for i, name in enumerate(("force x", "force y")):
-            check_range(name, F[i], -limit, limit, "N")
-        duration = check_range("duration", duration, 0.0, PUSH_TIME_LIMIT, "s")
-        start = check_range("start", start, 0.0, PUSH_TIME_LIMIT, "s")
-        p = Push((float(F[0]), float(F[1])), self.time + start, self.time + start + duration)
-        self._pushes.add(p.force, p.start, p.end, limit)
-        return p
-
-    def cancel_pushes(self) -> None:
-        """Remove every push, acting or pending."""
-        self._pushes.clear()
-
     def switch_gait(self, gait: Gait, input_cost: float | None = None) -> None:
         """Walk ``gait`` (e.g. one of seed 000's scenarios) from the next stride start on,
         from wherever the walker is: the controller carries the state over, nothing jumps.
@@ -275,21 +244,6 @@ class Walker(WalkerViews, WalkerSteering):
             self._share_at = (self.t, share)
         self.dU = self.controller._clip(dU)
 
-    def _observe(self) -> np.ndarray | None:
-        """The push [N] (x, y, current frame) that explains how far the state left the
-        controller's prediction since the last update (a disturbance observer: the force
-        itself is never read), or ``None`` when it did not; restarts the prediction."""
-        F = None
-        if self._observing:
-            dq = self.q - self._q_pred
-            F = np.linalg.lstsq(self._Sw, dq, rcond=None)[0]
-            self._force_seen = F if np.any(np.abs(F) > 1e-9 * self.model.weight) else None
-            F = self._force_seen
-        self._observing = self._force_seen is not None
-        self._q_pred = self.q.copy()
-        self._Sw = np.zeros((12, 2))
-        return F
-
     def _next_event(self, t_end: float) -> float:
         """Earliest walker time in ``(time, t_end]`` where the inputs or the phase change."""
         g = self.gait
@@ -354,26 +308,6 @@ class Walker(WalkerViews, WalkerSteering):
         Phi[:, 16:20] /= self.t_ss
         return Phi
 
-    def _check_state(self) -> bool:
-        q, h1 = self.q, self.model.body.h1
-        if not np.all(np.isfinite(q)):
-            self._fall("the state is not finite")
-            return False
-        if abs(q[2] - q[4]) > STEP_LENGTH_LIMIT * h1:
-            self._fall(f"pelvis {abs(q[2] - q[4]):.2f} m ahead/behind the stance foot "
-                       f"(limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
-            return False
-        if abs(q[3] - q[5]) > STEP_WIDTH_LIMIT * h1:
-            self._fall(f"pelvis {abs(q[3] - q[5]):.2f} m beside the stance foot "
-                       f"(limit {STEP_WIDTH_LIMIT:g} h1 = {STEP_WIDTH_LIMIT * h1:.2f} m)")
-            return False
-        reach = q[0:2] - q[2:4]
-        if abs(reach[0]) > STEP_LENGTH_LIMIT * h1 or abs(reach[1]) > STEP_LENGTH_LIMIT * h1:
-            self._fall(f"swing foot {np.hypot(*reach):.2f} m from the hip, out of the leg's "
-                       f"reach (limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
-            return False
-        return True
-
     def _start_clock(self) -> None:
         """A new stride: no toe off yet (at once without double support), the swing share
         from its toe off, the single support it started with."""
@@ -392,30 +326,10 @@ class Walker(WalkerViews, WalkerSteering):
             return s0 if self.t > self.gait.t_ds else 0.0
         return min(s0 + (self.t - t0) * (1.0 - s0) / max(t_land - t0, 1e-12), 1.0)
 
-    def _fall(self, reason: str) -> None:
-        self.fall = FallError(reason, self.time, self.stride)
-
     def _touch_down(self) -> None:
         """End of a stride: the swing foot lands (at rest), the legs swap, ``d`` flips."""
-        q, h1 = self.q, self.model.body.h1
-        step = q[0:2] - q[4:6]
-        if abs(step[0]) > STEP_LENGTH_LIMIT * h1:
-            self._fall(f"step length {abs(step[0]):.2f} m exceeds {STEP_LENGTH_LIMIT:g} h1 = "
-                       f"{STEP_LENGTH_LIMIT * h1:.2f} m")
-            return
-        if abs(step[1]) > STEP_WIDTH_LIMIT * h1:
-            self._fall(f"step width {abs(step[1]):.2f} m exceeds {STEP_WIDTH_LIMIT:g} h1 = "
-                       f"{STEP_WIDTH_LIMIT * h1:.2f} m")
-            return
-        feet = self.controller.planner  # where the feet collide (threelp.stepping)
-        side = self.d * step[1]  # the landing foot on its own side of the stance foot
-        if -side > feet.cross:
-            self._fall(f"a step crossed {-100 * side:.0f} cm over the stance foot: the legs "
-                       f"collide (at most {100 * feet.cross:.0f} cm)")
-            return
-        if abs(step[0]) < feet.clear and side < feet.w_min:
-            self._fall(f"the foot lands {100 * side:.0f} cm beside the other where they "
-                       f"overlap (at least {100 * feet.w_min:.0f} cm: a foot width)")
+        q = self.q
+        if not self._landing_ok():
             return
         self.q = _land(q)
         if self._observing:  # the prediction lands the same way
