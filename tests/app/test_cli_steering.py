@@ -17,7 +17,6 @@ from pathlib import Path
 
 import msgspec
 import numpy as np
-import pygltflib as gl
 import pytest
 import zstandard
 from hypothesis import given, settings
@@ -29,6 +28,7 @@ from app.export import walker_for
 from app.follow import FOLLOW_TIME
 from app.settings import SPECS, Settings
 from app.steering import ROUTES, Steer
+from tests.app.gltf_check import animation_channels
 from tests.character.test_bvh import forward_kinematics, parse_bvh
 from threelp.errors import ParameterError
 
@@ -50,22 +50,6 @@ def _export(tmp_path: Path, name: str, *flags: str) -> Path:
 
 
 # -- reading the files back ----------------------------------------------------------------
-def _channels(path: Path, node: str) -> dict[str, np.ndarray]:
-    g = gl.GLTF2.load_from_bytes(path.read_bytes())
-    names = [n.name for n in g.nodes]
-    (anim,) = g.animations
-    out = {}
-    for ch in anim.channels:
-        if names[ch.target.node] != node:
-            continue
-        a = g.accessors[anim.samplers[ch.sampler].output]
-        v = g.bufferViews[a.bufferView]
-        n = {"VEC3": 3, "VEC4": 4}[a.type]
-        raw = g.binary_blob()[v.byteOffset + (a.byteOffset or 0):][: a.count * n * 4]
-        out[ch.target.path] = np.frombuffer(raw, np.float32).reshape(a.count, n).astype(float)
-    return out
-
-
 def _horizontal(v: np.ndarray) -> np.ndarray:
     """World (x, y) of glTF / BVH y-up vectors: the files' axes are world (y, z, x)."""
     return np.column_stack([v[:, 2], v[:, 0]])
@@ -110,7 +94,7 @@ def test_a_circle_glb_turns_its_hips_by_the_angle_walked_round_the_circle(tmp_pa
     seconds = 14.0
     path = _export(tmp_path, "circle.glb", "--route", "circle", "--route-size", f"{size:g}",
                    "--seconds", f"{seconds:g}", "--fps", "20")
-    ch = _channels(path, "hips")
+    ch = animation_channels(path.read_bytes(), "hips")
     xy = _horizontal(ch["translation"])
     centre, radius = _fit_circle(xy[len(xy) // 2:])  # once the turn has built up
     assert radius == pytest.approx(size, abs=0.1)  # --route-size reached the walk
@@ -238,7 +222,7 @@ def test_a_turn_over_the_step_limit_is_said_and_walked_at_the_limit(tmp_path, ca
     assert f"at most {math.degrees(limit):.0f} deg a step" in err
     assert f"{limit / T:.2f} rad/s" in err
     # and the clip turns at that rate once the turn has built up (the pelvis, z up)
-    ch = _channels(path, "pelvis")
+    ch = animation_channels(path.read_bytes(), "pelvis")
     forward = _rotate(ch["rotation"], np.array([1.0, 0.0, 0.0]))
     yaw = _angle(forward[:, :2])
     half = len(yaw) // 2

@@ -7,29 +7,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pygltflib as gl
 import pytest
 
 from app.export import export_glb, export_job, walker_for
 from app.loop import WalkLoop
 from app.settings import Settings
 from app.steering import Steer, route_points
-
-
-def _channels(glb: bytes, node: str) -> dict[str, np.ndarray]:
-    g = gl.GLTF2.load_from_bytes(glb)
-    names = [n.name for n in g.nodes]
-    (anim,) = g.animations
-    out = {}
-    for ch in anim.channels:
-        if names[ch.target.node] != node:
-            continue
-        a = g.accessors[anim.samplers[ch.sampler].output]
-        v = g.bufferViews[a.bufferView]
-        n = {"VEC3": 3, "VEC4": 4}[a.type]
-        raw = g.binary_blob()[v.byteOffset + (a.byteOffset or 0):][: a.count * n * 4]
-        out[ch.target.path] = np.frombuffer(raw, np.float32).reshape(a.count, n).astype(float)
-    return out
+from tests.app.gltf_check import animation_channels
 
 
 def _pelvis_yaw(rotation_xyzw: np.ndarray) -> np.ndarray:
@@ -42,7 +26,7 @@ def _pelvis_yaw(rotation_xyzw: np.ndarray) -> np.ndarray:
 
 def test_glb_of_a_circle_walk_turns_by_the_angle_walked_round_the_circle():
     settings, steer, seconds = Settings(), Steer(route="circle", size=2.0), 10.0
-    ch = _channels(export_glb(settings, seconds, 30, skinned=False, steer=steer), "pelvis")
+    ch = animation_channels(export_glb(settings, seconds, 30, skinned=False, steer=steer), "pelvis")
     start = walker_for(settings).state.pelvis[:2]
     centre = route_points("circle", 2.0, start, 0.0).mean(axis=0)
     rel = ch["translation"][:, :2] - centre
@@ -67,7 +51,7 @@ def test_the_export_job_walks_the_live_turn_rate():
         loop.step(1.0 / fps)
     data = export_job(lambda *_: None, lambda: False, "glb_segments", loop.settings, seconds,
                       fps, loop.steering.steer)
-    yaw = _pelvis_yaw(_channels(data, "pelvis")["rotation"])
+    yaw = _pelvis_yaw(animation_channels(data, "pelvis")["rotation"])
     heading = loop.walker.heading
     assert heading > math.radians(100)
     # the pelvis yaws ahead of the stride frame, within half a landing's turn
@@ -76,7 +60,7 @@ def test_the_export_job_walks_the_live_turn_rate():
 
 
 def test_a_straight_export_does_not_turn():
-    ch = _channels(export_glb(Settings(), 3.0, 30, skinned=False), "pelvis")
+    ch = animation_channels(export_glb(Settings(), 3.0, 30, skinned=False), "pelvis")
     yaw = _pelvis_yaw(ch["rotation"])
     assert np.abs(yaw).max() < math.radians(8.0)  # the pelvis's own swing only
 
