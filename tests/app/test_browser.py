@@ -8,32 +8,15 @@ missing and CI is not set.  Software WebGL is slow: timeouts are generous.
 
 from __future__ import annotations
 
-import os
-import shutil
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from app.server import App
 from tests.app.gltf_check import validate_glb
 from tests.app.helpers import free_port, wait_for
+from tests.browser import TIMEOUT_MS, browser_marks, launch, row_input, sync_playwright
 
-CHROMIUM = os.environ.get("WALK3LP_CHROMIUM", "/usr/bin/chromium")
-pytestmark = pytest.mark.browser
-
-try:
-    from playwright.sync_api import sync_playwright
-except ImportError:  # pragma: no cover
-    sync_playwright = None
-
-if sync_playwright is None or not (Path(CHROMIUM).exists() or shutil.which(CHROMIUM)):
-    if os.environ.get("CI"):
-        raise RuntimeError(f"browser tests need playwright and Chromium at {CHROMIUM} in CI")
-    pytestmark = [pytest.mark.browser, pytest.mark.skip(
-        reason=f"no Chromium at {CHROMIUM} or no playwright (install Debian's chromium)")]
-
-TIMEOUT_MS = 90_000
+pytestmark = browser_marks()
 
 
 @pytest.fixture(scope="module")
@@ -46,10 +29,7 @@ def app():
 @pytest.fixture(scope="module")
 def page(app):
     with sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=CHROMIUM, headless=True,
-            args=["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-                  "--ignore-gpu-blocklist"])
+        browser = launch(p)
         context = browser.new_context(viewport={"width": 1100, "height": 760},
                                       accept_downloads=True)
         context.set_default_timeout(TIMEOUT_MS)
@@ -60,13 +40,6 @@ def page(app):
         yield pg
         context.close()
         browser.close()
-
-
-def _row_input(page, label: str):
-    """The number box of the slider labelled ``label``."""
-    lab = page.locator("label", has_text=label).first
-    row = lab.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
-    return row.locator("input").last
 
 
 def test_page_connects_and_shows_the_gui(app, page):
@@ -108,7 +81,7 @@ def test_canvas_is_not_blank_and_the_skeleton_is_there(app, page):
 
 
 def test_speed_slider_changes_the_walk(app, page):
-    box = _row_input(page, "Speed [m/")
+    box = row_input(page, "Speed [m/")
     box.fill("1.25")
     box.press("Enter")
     wait_for(lambda: app.loop.settings.speed == pytest.approx(1.25), timeout=60)
@@ -143,7 +116,7 @@ def _open_export(page):
 
 def test_html_replay_download(app, page, tmp_path):
     _open_export(page)
-    box = _row_input(page, "Clip length [s]")
+    box = row_input(page, "Clip length [s]")
     box.fill("1")
     box.press("Enter")
     wait_for(lambda: app.gui.gui_seconds.value == 1.0, timeout=30)

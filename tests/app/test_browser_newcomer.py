@@ -10,11 +10,8 @@ The Analysis tab's downloads save the file, as the Walk tab's exports do."""
 
 from __future__ import annotations
 
-import os
-import shutil
 import time
 from io import BytesIO
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,20 +20,9 @@ from app.scene import PENDULUM_COLOR
 from app.server import App
 from app.skinned_view import BODY_COLOR
 from tests.app.helpers import free_port, wait_for
+from tests.browser import browser_marks, launch, row_input, sync_playwright
 
-CHROMIUM = os.environ.get("WALK3LP_CHROMIUM", "/usr/bin/chromium")
-pytestmark = pytest.mark.browser
-
-try:
-    from playwright.sync_api import sync_playwright
-except ImportError:  # pragma: no cover
-    sync_playwright = None
-
-if sync_playwright is None or not (Path(CHROMIUM).exists() or shutil.which(CHROMIUM)):
-    if os.environ.get("CI"):
-        raise RuntimeError(f"browser tests need playwright and Chromium at {CHROMIUM} in CI")
-    pytestmark = [pytest.mark.browser, pytest.mark.skip(
-        reason=f"no Chromium at {CHROMIUM} or no playwright (install Debian's chromium)")]
+pytestmark = browser_marks()
 
 VIEW = (slice(120, 700), slice(80, 740))  # rows, columns of the 3D view (no GUI, no gizmo)
 
@@ -66,10 +52,7 @@ def served():
     app = App(port=free_port(), fps=30, verbose=False).start()
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=CHROMIUM, headless=True,
-                args=["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-                      "--ignore-gpu-blocklist"])
+            browser = launch(p)
             page = browser.new_page(viewport={"width": 1100, "height": 760},
                                     accept_downloads=True)
             page.set_default_timeout(90_000)
@@ -112,13 +95,6 @@ def test_analysis_downloads_save_like_the_walk_tabs_exports(served, tmp_path):
     assert len(rows) > 2 and rows[0].count(",") >= 1
 
 
-def _row_input(page, label: str):
-    """The number box of the input labelled ``label``."""
-    lab = page.locator("label", has_text=label).first
-    row = lab.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
-    return row.locator("input").last
-
-
 def test_a_typed_export_field_out_of_range_is_refused_not_clamped(served):
     """Issue 18: frames per second 0 ran as 1 fps (the number box clamped it silently)."""
     from app.settings import SPECS
@@ -130,7 +106,7 @@ def test_a_typed_export_field_out_of_range_is_refused_not_clamped(served):
         page.get_by_text("Export", exact=True).first.click()
     export.wait_for(state="visible")
     spec = SPECS["export_fps"]
-    box = _row_input(page, spec.title)
+    box = row_input(page, spec.title)
     box.fill("0")
     box.press("Enter")
     wait_for(lambda: app.gui.gui_fps.value == 0.0, timeout=30)

@@ -11,10 +11,9 @@ import pytest
 from app.server import App
 from app.settings import SPECS
 from tests.app.helpers import free_port, wait_for
-from tests.app.test_browser import CHROMIUM, TIMEOUT_MS, _row_input
-from tests.app.test_browser import pytestmark as _browser_marks
+from tests.browser import TIMEOUT_MS, browser_marks, launch, row_input
 
-pytestmark = _browser_marks
+pytestmark = browser_marks()
 
 
 @pytest.fixture(scope="module")
@@ -29,10 +28,7 @@ def page(app):
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=CHROMIUM, headless=True,
-            args=["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-                  "--ignore-gpu-blocklist"])
+        browser = launch(p)
         context = browser.new_context(viewport={"width": 1100, "height": 900})
         context.set_default_timeout(TIMEOUT_MS)
         pg = context.new_page()
@@ -51,7 +47,7 @@ def test_left_button_turns_the_walker_left(app, page):
     wait_for(lambda: app.loop.steering.steer.turn_rate == 10.0, timeout=30)
     wait_for(lambda: app.loop.walker.heading > h0 + math.radians(10.0), timeout=60)
     # the slider shows the applied rate
-    wait_for(lambda: _row_input(page, "Turn rate [deg/").input_value() == "10", timeout=30)
+    wait_for(lambda: row_input(page, "Turn rate [deg/").input_value() == "10", timeout=30)
     page.get_by_role("button", name="Straight", exact=True).click()
     wait_for(lambda: app.loop.steering.steer.turn_rate == 0.0, timeout=30)
     assert not app.errors
@@ -68,7 +64,7 @@ def test_hotkeys_steer_when_the_view_has_focus(app, page):
 
 
 def test_a_typed_turn_rate_out_of_range_is_clamped(app, page):
-    box = _row_input(page, "Turn rate [deg/")
+    box = row_input(page, "Turn rate [deg/")
     box.fill("500")
     box.press("Enter")
     box.press("Tab")  # the box's blur sends its value too

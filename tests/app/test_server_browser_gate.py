@@ -9,7 +9,9 @@ import viser
 
 from app.server import App
 from tests.app.helpers import free_port, wait_for
-from tests.app.test_browser import CHROMIUM, TIMEOUT_MS, pytestmark  # noqa: F401 - skips
+from tests.browser import TIMEOUT_MS, browser_marks, launch
+
+pytestmark = browser_marks()
 
 # Chromium >= 142 blocks a page's requests to 127.0.0.1 itself unless the user allows
 # "local network access"; Firefox, Safari and older Chromium do not.  These tests turn
@@ -22,10 +24,7 @@ def browser():
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True,
-                              args=["--no-sandbox", "--enable-unsafe-swiftshader",
-                                    "--use-angle=swiftshader", "--ignore-gpu-blocklist",
-                                    NO_LNA])
+        b = launch(p, NO_LNA)
         yield b
         b.close()
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 import functools
 import http.server
 import os
-import shutil
 import threading
 from pathlib import Path
 
@@ -24,21 +23,16 @@ from character import record
 from character.export_frames import GLTF_AXES
 from character.rig import BONES, JOINT_AT, bone_poses
 from character.skin import body_skin, skin_vertices
+from tests.browser import CHROMIUM, available, launch, sync_playwright
 from tests.character.helpers import human_walker
 
 ROOT = Path(__file__).resolve().parents[2]
 PAGE_DIR = ROOT / "tests" / "gltf"
-CHROMIUM = os.environ.get("WALK3LP_CHROMIUM", "/usr/bin/chromium")
 ARTIFACTS = Path(os.environ.get("WALK3LP_ARTIFACTS", ROOT / "test-artifacts"))
 pytestmark = pytest.mark.browser
 
-try:
-    from playwright.sync_api import sync_playwright
-except ImportError:  # pragma: no cover
-    sync_playwright = None
-
 _missing = []
-if sync_playwright is None or not (Path(CHROMIUM).exists() or shutil.which(CHROMIUM)):
+if not available():
     _missing.append(f"Chromium at {CHROMIUM} and playwright")
 if not (PAGE_DIR / "node_modules" / "three" / "build" / "three.module.js").exists():
     _missing.append("npm three (cd tests/gltf && npm install)")
@@ -88,10 +82,7 @@ def test_threejs_plays_the_skinned_walk(clip, served):
     times = [float(np.float32(clip.times[k])) for k in frames]  # exact keyframes
     vertices = np.linspace(0, len(skin.mesh.vertices) - 1, 300).astype(int)
     with sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=CHROMIUM, headless=True,
-            args=["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-                  "--ignore-gpu-blocklist"])
+        browser = launch(p)
         try:
             page = browser.new_page(viewport={"width": 640, "height": 720})
             page.set_default_timeout(120_000)
