@@ -28,8 +28,9 @@ _POSE_TYPES = ("SetOrientationMessage", "SetPositionMessage", "SetBoneOrientatio
                "SetBonePositionMessage")  # rigid segments, or the skinned body's bones
 
 
-def decode(raw: bytes) -> list[dict[str, Any]]:
-    """The messages of one server window (viser's hybrid zstd + msgpack format)."""
+def _window(raw: bytes) -> dict[str, Any]:
+    """One server window decoded (viser's hybrid format: two little-endian lengths, then
+    a zstd frame of msgpack)."""
     import msgspec
     import zstandard
 
@@ -37,20 +38,18 @@ def decode(raw: bytes) -> list[dict[str, Any]]:
     n_comp = int.from_bytes(raw[8:16], "little")
     inner = zstandard.ZstdDecompressor().decompress(raw[16:16 + n_comp],
                                                     max_output_size=n_inner)
-    return list(msgspec.msgpack.decode(inner)["messages"])
+    return msgspec.msgpack.decode(inner)
+
+
+def decode(raw: bytes) -> list[dict[str, Any]]:
+    """The messages of one server window."""
+    return list(_window(raw)["messages"])
 
 
 def window_stamp(raw: bytes) -> float:
     """When the server encoded a window (its ``timestampSec``: the server's
     ``time.perf_counter``, the same clock as this process's when the server runs here)."""
-    import msgspec
-    import zstandard
-
-    n_inner = int.from_bytes(raw[0:8], "little")
-    n_comp = int.from_bytes(raw[8:16], "little")
-    inner = zstandard.ZstdDecompressor().decompress(raw[16:16 + n_comp],
-                                                    max_output_size=n_inner)
-    return float(msgspec.msgpack.decode(inner)["timestampSec"])
+    return float(_window(raw)["timestampSec"])
 
 
 def _has_pose(raw: bytes) -> bool:

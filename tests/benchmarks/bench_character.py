@@ -9,14 +9,20 @@ from tests.benchmarks.harness import Harness, median_time
 from threelp.walker import GaitParameters, Walker
 
 
+def _snapshots(w: Walker, frames: int = 600) -> list:
+    """``frames`` snapshots of ``w`` at 60 fps (the walker advances)."""
+    out = []
+    for _ in range(frames):
+        out.append(w.snapshot())
+        w.advance(1 / 60)
+    return out
+
+
 def benchmarks(h: Harness) -> None:
     params = GaitParameters()
     w = Walker.from_parameters(params)
     t_adv = median_time(lambda: w.advance(1 / 60), repeat=1000)
-    snaps = []
-    for _ in range(600):
-        snaps.append(w.snapshot())
-        w.advance(1 / 60)
+    snaps = _snapshots(w)
     it = iter(snaps * 100)
     t_pose = median_time(lambda: pose(next(it)), repeat=2000)
     from character.human import human_pose  # the conversion without the numpy output
@@ -25,11 +31,7 @@ def benchmarks(h: Harness) -> None:
     t_human = median_time(lambda: human_pose(next(it)), repeat=2000)
     turning = Walker.from_parameters(GaitParameters(speed=1.0))
     turning.set(turn_rate=0.5)
-    turn_snaps = []
-    for _ in range(600):
-        turn_snaps.append(turning.snapshot())
-        turning.advance(1 / 60)
-    it = iter(turn_snaps * 100)
+    it = iter(_snapshots(turning) * 100)
     t_turn = median_time(lambda: pose(next(it)), repeat=2000)
     t_snap = median_time(w.snapshot, repeat=1000)
     h.record("Walker.advance(1/60) (baseline)", t_adv)
