@@ -114,13 +114,16 @@ def transfer_loss(w: float, t_ds: float) -> float:
     return 1.0 - (-math.expm1(-x)) / x
 
 
-def limits(gait: Gait, *, transfer: bool = True) -> CaptureLimits:
+def limits(gait: Gait, *, transfer: bool = True, crossover: bool = True) -> CaptureLimits:
     """The capture limits of ``gait``'s body and step limits (the walker's own: timing
-    window, CoP box, step length and width, a crossed landing at most a foot width);
-    ``transfer``: the load moves over the gait's double support (else at the landing,
-    Koolen et al.'s model)."""
+    window, CoP box, step length and width, a crossed landing at most ``CROSS`` foot
+    lengths across); ``transfer``: the load moves over the gait's double support (else at
+    the landing, Koolen et al.'s model); ``crossover=False``: every step lands at least a
+    foot width (``FOOT_WIDTH`` foot lengths) on its own side, side-steps only (what the
+    3LP swing can do toward the stance foot, ``threelp.step_limits``)."""
     check_instance("gait", gait, Gait)
     check_instance("transfer", transfer, bool)
+    check_instance("crossover", crossover, bool)
     m = gait.model
     from threelp.flow import stride_flow
 
@@ -132,8 +135,9 @@ def limits(gait: Gait, *, transfer: bool = True) -> CaptureLimits:
     cop = np.array([[-0.5 * L, 0.5 * L], [-0.2 * L, 0.2 * L]])
     h1 = m.body.h1
     return CaptureLimits(w, gait.t_ds + lo, gait.t_ds + hi, cop, STEP_LENGTH_LIMIT * h1,
-                         STEP_WIDTH_LIMIT * h1, CROSS * L, m.body.mass, gait.t_ds,
-                         gait.t_stride, transfer)
+                         STEP_WIDTH_LIMIT * h1,
+                         CROSS * L if crossover else -(FOOT_WIDTH * L), m.body.mass,
+                         gait.t_ds, gait.t_stride, transfer)
 
 
 def _steps(lim: CaptureLimits, axis: int, side: int, scale: float = 1.0

@@ -31,7 +31,6 @@ walking on the orbit never meets a limit.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -106,7 +105,7 @@ class StepLimits:
         # the next steps are counted as side-steps (a foot width on their own side): a
         # crossover is a landing the planner may choose, never one it relies on later,
         # since the swing can only cross clear of the stance foot (a long step)
-        lim = dataclasses.replace(limits(g), cross=-self.w_min)
+        lim = limits(g, crossover=False)
         w = lim.w
         regions = capture_regions(lim)[:, 1]  # (axis, [lo, hi]): the left foot stands next
         self.capture = regions

@@ -4,14 +4,13 @@ capturability bound (issue 14)."""
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
 
 from tests.benchmarks.harness import Harness, median_time
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, largest_survived, push_trial
-from threelp.capturability import FOOT_WIDTH, largest_push, limits
+from threelp.capturability import largest_push, limits
 from threelp.control import TimeProjection
 from threelp.walker import PUSH_LIMIT, GaitParameters, Walker
 from threelp.walker_batch import WalkerBatch
@@ -112,8 +111,7 @@ def push_scan() -> None:
           + f"{'no-cross':>9}{'ratio':>7}")
     falls = {k: 0 for k in pushes}
     ratios: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
-    side_step = dataclasses.replace(limits(gait),
-                                    cross=-FOOT_WIDTH * gait.model.body.foot_length)
+    side_step = limits(gait, crossover=False)
     for d in DIRECTIONS:
         for o in ONSETS:
             row = []

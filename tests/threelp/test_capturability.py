@@ -173,3 +173,19 @@ def test_bad_arguments_are_refused() -> None:
         largest_push(GAIT, np.array([1.0, 0.0]), -0.2, 0.0)
     with pytest.raises(ParameterError, match="gait"):
         limits("walk")  # type: ignore[arg-type]
+
+
+def test_without_a_crossover_a_push_toward_the_stance_foot_is_caught_less() -> None:
+    """Side-steps only (every step a foot width on its own side): the lateral regions
+    shrink on the crossing side, and so does the bound of a push toward the stance foot;
+    a push away from it loses little (its first step is a wide one, not a crossover)."""
+    side = limits(GAIT, crossover=False)
+    assert side.cross == pytest.approx(-0.4 * GAIT.model.body.foot_length)
+    toward, away = np.array([0.0, -1.0]), np.array([0.0, 1.0])
+    assert largest_push(GAIT, toward, 0.2, 0.0, lim=side) < \
+        0.8 * largest_push(GAIT, toward, 0.2, 0.0)
+    assert largest_push(GAIT, away, 0.2, 0.0, lim=side) > \
+        0.8 * largest_push(GAIT, away, 0.2, 0.0)
+    # the pushes the sagittal axis sees do not depend on crossing at all
+    fwd = np.array([1.0, 0.0])
+    assert largest_push(GAIT, fwd, 0.2, 0.3, lim=side) == largest_push(GAIT, fwd, 0.2, 0.3)
