@@ -54,6 +54,7 @@ import numpy as np
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.flow import _extend, basis_batch, stride_flow
 from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, StepLimits
+from threelp.swing_knot import Knot, Plan, knot_columns, knot_times
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
@@ -101,23 +102,56 @@ class StepPlanner(StepLimits):
     def maps(self, t: float, taus: np.ndarray, samples: int) -> np.ndarray:
         """``Phi`` (n, k, 12, 26) from stride time ``t`` to ``k`` samples evenly spaced up to
         the landing at single-support time ``tau`` for each candidate."""
-        if t < self.t_ds and self.ds is not None:
-            Psi = _extend(self.ds.map(self.t_ds - t, t))
-            s0 = 0.0
-        else:
-            Psi = None
-            s0 = t - self.t_ds
+        s0 = max(t - self.t_ds, 0.0)
         frac = np.arange(1, samples + 1) / samples
         sig = ((taus - s0)[:, None] * frac[None, :]).ravel()  # (n k,) time in single support
+        Phi = self._from(t, sig, np.repeat(taus, samples))
+        return Phi.reshape(len(taus), samples, 12, 26)
+
+    def knot_maps(self, t: float, taus: np.ndarray, samples: int, knots: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """``(Phi (n, k, 12, 26), Pw (n, k, 12, 2))``: ``maps`` with the swing hip's knot
+        at single-support time ``knots`` (n,) [s] (``nan``: none) and the samples'
+        sensitivity to its ramp ``W`` (``threelp.swing_knot``): after the knot,
+        ``Phi(s; t) = Phi(s; s_k) [Phi(s_k; t); 0 I]``."""
+        Phi = self.maps(t, taus, samples)
+        Pw = np.zeros((*Phi.shape[:3], 2))
+        s0 = max(t - self.t_ds, 0.0)
+        el = (taus - s0)[:, None] * (np.arange(1, samples + 1) / samples)[None, :]
+        ek = knots - s0  # time in single support to the knot
+        after = el > ek[:, None]  # (nan: never)
+        if not after.any():
+            return Phi, Pw
+        i, j = np.nonzero(after)
+        rows = np.flatnonzero(after.any(axis=1))
+        K = np.zeros((len(taus), 12, 26))
+        K[rows] = self._from(t, ek[rows], taus[rows])  # to the knot
+        A = self._ss(knots[i], el[i, j] - ek[i], taus[i])  # from the knot on
+        out = A[:, :, :12] @ K[i]
+        out[:, :, 12:] += A[:, :, 12:]
+        Phi[i, j] = out
+        Pw[i, j] = knot_columns(A, knots[i], taus[i])
+        return Phi, Pw
+
+    def _from(self, t: float, sig: np.ndarray, taus: np.ndarray) -> np.ndarray:
+        """``Phi`` (m, 12, 26) from stride time ``t`` over ``sig`` (m,) [s] of single
+        support (through the rest of double support first), the ramps over ``taus``."""
+        if t < self.t_ds and self.ds is not None:
+            Psi = _extend(self.ds.map(self.t_ds - t, t))
+            return self._ss(0.0, sig, taus) @ Psi
+        return self._ss(t - self.t_ds, sig, taus)
+
+    def _ss(self, s0: float | np.ndarray, sig: np.ndarray, taus: np.ndarray) -> np.ndarray:
+        """``Phi_1(s0 + sig; s0) S_tau`` (m, 12, 26) of the unit stride (module docstring)."""
         f = basis_batch(np.broadcast_to(self.lam, (sig.size, self.lam.size)), sig)
         F = np.concatenate([f.reshape(sig.size, -1), np.ones((sig.size, 1))], axis=1)
         Phi = F @ self.M
-        if s0 != 0.0:
+        if np.ndim(s0):
+            Phi += s0[:, None] * (F @ self.N)
+        elif s0 != 0.0:
             Phi += s0 * (F @ self.N)
-        Phi = Phi.reshape(len(taus), samples, 12, 26)
-        Phi[:, :, :, 16:20] /= taus[:, None, None, None]  # S_tau: ramps over tau
-        if Psi is not None:
-            Phi = Phi @ Psi
+        Phi = Phi.reshape(sig.size, 12, 26)
+        Phi[:, :, 16:20] /= taus[:, None, None]  # S_tau: ramps over tau
         return Phi
 
     def plan(self, Q: np.ndarray, t: float, tau: float, current: np.ndarray,
