@@ -65,6 +65,7 @@ from threelp.errors import check_array, check_instance, check_range
 from threelp.flow import StrideFlow, stride_flow
 from threelp.gait import Gait
 from threelp.stepping import StepPlanner, timing_window
+from threelp.swing_knot import Plan
 from threelp.symmetry import T
 
 __all__ = ["ANKLE_COLUMNS", "HIP_COLUMNS", "INPUT_COST_RANGE", "M_E", "M_HAT", "ControlError",
@@ -307,9 +308,11 @@ class TimeProjection(CopBox):
 
     def plan(self, Q: np.ndarray, t: float, tau: float | None = None,
              foot: np.ndarray | None = None, current: np.ndarray | None = None,
-             search: bool = True) -> tuple[np.ndarray, float]:
-        """``(dR[:8] [N m], tau [s])``: the correction from stride time ``t`` on and the
-        single-support duration to land after (module docstring, ``threelp.stepping``).
+             search: bool = True) -> Plan:
+        """``Plan(dR[:8] [N m], tau [s], knot)``: the correction from stride time ``t`` on,
+        the single-support duration to land after (module docstring, ``threelp.stepping``)
+        and the swing hip's knot (``threelp.swing_knot``; ``None`` unless capture stepping
+        bends the hip torque: from ``knot.s`` on the correction is ``knot.after(dU, tau)``).
 
         ``Q`` is the measured state (right-stance frame), ``tau`` the single support
         planned so far (default the gait's), ``foot`` the trailing foot's stride-start
@@ -329,7 +332,7 @@ class TimeProjection(CopBox):
 
     def _plan(self, Q: np.ndarray, t: float, tau: float, foot: np.ndarray | None,
               current: np.ndarray | None, search: bool, force: np.ndarray | None = None,
-              turn: float = 0.0) -> tuple[np.ndarray, float]:
+              turn: float = 0.0) -> Plan:
         if turn != 0.0:  # the frame yaws at the landing: around the turning orbit
             return self.turns.plan(self, Q, t, tau, foot, current, search, force, turn)
         g = self.gait
@@ -339,33 +342,34 @@ class TimeProjection(CopBox):
         dU_tp = -self.K @ E
         if t <= 0.0 and float(np.linalg.norm(self.value @ E)) <= NEAR and \
                 self._within(dU_tp):
-            return dU_tp, g.t_ss  # next to the orbit: the discrete DLQR, exactly
+            return Plan(dU_tp, g.t_ss)  # next to the orbit: the discrete DLQR, exactly
         held = np.zeros(8) if current is None else current
         target = self.A_cl @ E
         # time projection at the planned landing, unless a limit is in the way
-        dU, tau_new, _, pen = self.planner.plan(Q, t, tau, held, target, dU_tp, False, force,
-                                                turn)
+        plan, _, pen = self.planner.plan(Q, t, tau, held, target, dU_tp, False, force, turn)
         if not (search and pen > LIMIT_TOLERANCE):
-            return dU, tau_new
+            return plan
         # pushed, or a limit in the way: capture stepping with the landing time free
-        dU, tau_new, _, _ = self.planner.plan(Q, t, tau, held, target, dU_tp, True, force,
-                                              turn)
-        return dU, tau_new
+        return self.planner.plan(Q, t, tau, held, target, dU_tp, True, force, turn)[0]
 
-    def _layout(self, hip_free: bool) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray,
-                                                np.ndarray]:
+    def _layout(self, hip_free: bool, knot: bool = False
+                ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Free inputs, the map S from the solve's variables to them, their input-weight
-        roots and box bounds (cached per design)."""
+        roots and box bounds (cached per design); ``knot`` adds the swing hip's second
+        ramp ``W`` (entries 8, 9 after ``dR[:8]``, weighted as the hip ramps)."""
         cache = self.__dict__.setdefault("_layouts", {})
-        if hip_free not in cache:
-            free = ([0, 1] if hip_free else []) + ([2, 3, 6, 7] if self.ankle else [])
+        key = (hip_free, knot)
+        if key not in cache:
+            free = ([0, 1] if hip_free else []) + ([2, 3, 6, 7] if self.ankle else []) + \
+                ([8, 9] if knot else [])
             # Ankle variables: the CoP corrections at the start (U_a) and the end
             # (U_a + V_a) of single support, so the foot bounds on both are boxes.
             S = np.eye(len(free))
             if self.ankle:
                 for c0, c1 in ((2, 6), (3, 7)):
                     S[free.index(c1), free.index(c0)] = -1.0
-            rw = np.sqrt(self.input_weights[free])
+            weights = np.concatenate([self.input_weights, self.input_weights[4:6]])
+            rw = np.sqrt(weights[free])
             lo, hi = self._bounds(free)
-            cache[hip_free] = (free, S, rw, lo, hi)
-        return cache[hip_free]
+            cache[key] = (free, S, rw, lo, hi)
+        return cache[key]

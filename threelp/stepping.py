@@ -86,6 +86,7 @@ class StepPlanner(StepLimits):
         self.R = g.R
         self.value = ctrl.value
         self.layouts = {hip: ctrl._layout(hip) for hip in (True, False)}
+        self.layouts["knot"] = ctrl._layout(True, knot=True)
         self.t_ds, self.t_ss = g.t_ds, g.t_ss
         unit = stride_flow(m, g.t_ds, 1.0).ss
         self.lam = np.asarray(unit.lam, dtype=float)
@@ -157,8 +158,9 @@ class StepPlanner(StepLimits):
     def plan(self, Q: np.ndarray, t: float, tau: float, current: np.ndarray,
              target: np.ndarray, anchor: np.ndarray, search: bool,
              force: np.ndarray | None = None, turn: float = 0.0,
-             landing: np.ndarray | None = None) -> tuple[np.ndarray, float, float, float]:
-        """``(dU (8), tau [s], J)``: the inputs from stride time ``t`` on and the landing time.
+             landing: np.ndarray | None = None) -> tuple[Plan, float, float]:
+        """``(Plan, J, penalty)``: the inputs from stride time ``t`` on, the landing time and
+        (capture stepping) the swing hip's knot (``threelp.swing_knot``).
 
         ``tau`` is the single-support duration planned so far, ``current`` the correction
         in force, ``target`` the next stride-start error to approach (``A_cl E``) and
@@ -175,20 +177,29 @@ class StepPlanner(StepLimits):
             grid = np.linspace(lo, hi, CANDIDATES) if hi > lo else np.array([lo])
             extra = [v for v in (tau, self.t_ss) if lo <= v <= hi]
             taus = np.unique(np.concatenate([grid, extra]))
-        Phi = self.maps(t, taus, SAMPLES)
+        knot = search and not late  # capture stepping: the swing hip may bend once
+        if knot:
+            knots = knot_times(s0, taus, self.r_min)
+            Phi, Pw = self.knot_maps(t, taus, SAMPLES, knots)
+        else:
+            Phi = self.maps(t, taus, SAMPLES)
         crossing = None
-        if search and not late:  # each landing time also as a crossover clear of the foot
+        if knot:  # each landing time also as a crossover clear of the foot
             n = len(taus)
             walk = float(np.sign(self.end @ AHEAD)) or 1.0
             signs = [0.0] + [walk * v for v in VARIANTS]
             taus, Phi = np.tile(taus, len(signs)), np.concatenate([Phi] * len(signs))
+            knots, Pw = np.tile(knots, len(signs)), np.concatenate([Pw] * len(signs))
             crossing = np.repeat(signs, n)
         y0 = np.concatenate([Q, self.R, [1.0]])
         if force is not None:
             y0[20:22] += force  # a push estimated to last until the landing
         q0 = Phi @ y0  # (n, k, 12)
         Qu = Phi[:, :, :, 12:20]  # (n, k, 12, 8)
-        free, S, rw, lo_z, hi_z = self.layouts[not late]
+        if knot:  # and the knot's ramp W: u = [dR[:8], W]
+            Qu = np.concatenate([Qu, Pw], axis=3)
+            anchor = np.concatenate([anchor, np.zeros(2)])
+        free, S, rw, lo_z, hi_z = self.layouts["knot" if knot else not late]
         u0, Uz, ok = self._inputs(q0[:, -1], Qu[:, -1], free, S, late, current)
         rows = self._landing_rows(turn, landing)
         z, J, pen = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target, anchor,
@@ -200,7 +211,7 @@ class StepPlanner(StepLimits):
             if pen[free_best] <= CROSSOVER_PENALTY:
                 J = np.where(crossing == 0.0, J, np.inf)
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts
-            return np.asarray(current, dtype=float).copy(), tau, np.inf, np.inf
+            return Plan(np.asarray(current, dtype=float).copy(), tau), np.inf, np.inf
         i = int(np.argmin(J))
         # the landing planned so far stays unless another is better by HOLD (a plan that
         # flips between near-equal landings from frame to frame jerks the feet and forces)
@@ -209,7 +220,9 @@ class StepPlanner(StepLimits):
             k = int(same[np.argmin(J[same])])
             if J[k] <= J[i] * (1.0 + HOLD):
                 i = k
-        return u0[i] + Uz[i] @ z[i], float(taus[i]), float(J[i]), float(pen[i])
+        u = u0[i] + Uz[i] @ z[i]
+        bend = Knot(float(knots[i]), u[8:10]) if knot and np.isfinite(knots[i]) else None
+        return Plan(u[:8], float(taus[i]), bend), float(J[i]), float(pen[i])
 
     def _landing_rows(self, turn: float, landing: np.ndarray | None
                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
@@ -231,9 +244,9 @@ class StepPlanner(StepLimits):
         """``u = u0 + Uz z`` per candidate ((n, 8), (n, 8, nz)): the free variables placed,
         the swing-hip ramps solving the zero landing velocity (or, late, the hip correction
         in force held); and which candidates could do so."""
-        n = len(qL)
-        u0 = np.zeros((n, 8))
-        Uz = np.zeros((n, 8, len(free)))
+        n, nu = len(qL), QuL.shape[-1]
+        u0 = np.zeros((n, nu))
+        Uz = np.zeros((n, nu, len(free)))
         Uz[:, free] = S
         ok = np.ones(n, dtype=bool)
         if late:

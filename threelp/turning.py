@@ -27,6 +27,7 @@ from scipy.linalg.lapack import dgetrf, dgetrs
 
 from threelp.control import _FREE, LIMIT_TOLERANCE, M_HAT, NEAR
 from threelp.step_limits import AHEAD, FEET_MARGIN, SIDE
+from threelp.swing_knot import Plan
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
@@ -194,7 +195,7 @@ class TurnMaps:
 
     def plan(self, ctrl: TimeProjection, Q: np.ndarray, t: float, tau: float,
              foot: np.ndarray | None, current: np.ndarray | None, search: bool,
-             force: np.ndarray | None, a: float) -> tuple[np.ndarray, float]:
+             force: np.ndarray | None, a: float) -> Plan:
         """``TimeProjection.plan`` for a stride that lands yawed by ``a`` [rad]: the time
         projection around the turning orbit, ``dU_tp = dU_a - K (E - E_a)``, the next error
         to approach its image ``A_a E + B_a dU_tp + c_a``, the planner taking the next
@@ -210,14 +211,11 @@ class TurnMaps:
         dU_tp = u0 - ctrl.K @ E
         if t <= 0.0 and float(np.linalg.norm(ctrl.value @ (E - E_ref))) <= NEAR and \
                 ctrl._within(dU_tp):
-            return dU_tp, g.t_ss  # on the turning orbit: its DLQR, exactly
+            return Plan(dU_tp, g.t_ss)  # on the turning orbit: its DLQR, exactly
         held = np.zeros(8) if current is None else current
         target = A @ E + B @ dU_tp + c
         planner = ctrl.planner
-        dU, tau_new, _, pen = planner.plan(Q, t, tau, held, target, dU_tp, False, force, a,
-                                           landing)
+        plan, _, pen = planner.plan(Q, t, tau, held, target, dU_tp, False, force, a, landing)
         if not (search and pen > LIMIT_TOLERANCE):
-            return dU, tau_new
-        dU, tau_new, _, _ = planner.plan(Q, t, tau, held, target, dU_tp, True, force, a,
-                                         landing)
-        return dU, tau_new
+            return plan
+        return planner.plan(Q, t, tau, held, target, dU_tp, True, force, a, landing)[0]

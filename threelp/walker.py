@@ -127,6 +127,7 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         self.t_ss = self.gait.t_ss
         self._start_clock()
         self.dU = np.zeros(8)
+        self._knot: tuple[float, np.ndarray] | None = None  # (stride time [s], dU from then)
         self._disturbed = False
         self._observing = False  # a disturbance observer runs while pushes act
         self._force_seen: np.ndarray | None = None
@@ -237,17 +238,23 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
             self._yield_turn(F)
             F = F * np.array([1.0, self.d])  # into the right-stance frame
         share = self.swing_share
-        dU, self.t_ss = self.controller._plan(self._frame(self.q), self.t, self.t_ss,
-                                              self.foot_error, self.dU if self.t > 0 else None,
-                                              True, F, -self.d * self.turn)
+        plan = self.controller._plan(self._frame(self.q), self.t, self.t_ss, self.foot_error,
+                                     self.dU if self.t > 0 else None, True, F,
+                                     -self.d * self.turn)
+        self.t_ss = plan.tau
         if self.t > self.gait.t_ds:  # the rest of the swing spreads over the new landing
             self._share_at = (self.t, share)
-        self.dU = self.controller._clip(dU)
+        self.dU = self.controller._clip(plan.dU)
+        knot = plan.knot  # the swing hip bends there: the correction switches (same torque)
+        self._knot = None if knot is None else (self.gait.t_ds + knot.s,
+                                                knot.after(self.dU, plan.tau))
 
     def _next_event(self, t_end: float) -> float:
         """Earliest walker time in ``(time, t_end]`` where the inputs or the phase change."""
         g = self.gait
         end = g.t_ds if self.t < g.t_ds - _EPS else g.t_ds + self.t_ss
+        if self._knot is not None:
+            end = min(end, self._knot[0])
         boundary = self.time + (end - self.t)
         return min(t_end, boundary, self._pushes.next_change(self.time + _EPS))
 
@@ -286,6 +293,8 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
                 self._Sw = Phi[:, :12] @ self._Sw + Phi[:, 20:22]
             self.t += tau
             self.time += tau
+            if self._knot is not None and self.t >= self._knot[0] - _EPS:
+                self.dU, self._knot = self._knot[1].copy(), None
             if abs(self.t - g.t_ds) <= _EPS and g.t_ds > 0:
                 self.t = g.t_ds
                 self._q_toe_off = self.q.copy()

@@ -118,7 +118,8 @@ class WalkerViews:
         time are free."""
         steps = check_int("steps", steps, 1, 10)
         path = self._path
-        key = (self.time, self.stride, steps, self.t_ss, self.dU.tobytes(), self.turn,
+        knot = None if self._knot is None else (self._knot[0], self._knot[1].tobytes())
+        key = (self.time, self.stride, steps, self.t_ss, self.dU.tobytes(), knot, self.turn,
                self._turn_rate, id(path), None if path is None else path.progress)
         hit = self.__dict__.get("_plan_cache")
         if hit is not None and hit[0] == key:
