@@ -31,7 +31,7 @@ import numpy as np
 
 __all__ = ["HIP", "KNOT_SHARE", "MIN_KNOT", "Knot", "Plan", "knot_columns", "knot_times"]
 
-KNOT_SHARE = 0.5  # the knot this share of the way from the re-plan to the landing
+KNOT_SHARE = 0.4  # the knot this share of the way from the re-plan to the landing
 MIN_KNOT = 0.05  # [s] the least time from the re-plan to a knot (else none)
 LATE_SHARE = 0.9  # the planner holds the hip past this share of the single support
 HIP = np.array([0, 1]), np.array([4, 5])  # the swing hip's constant and ramp in dR[:8]
