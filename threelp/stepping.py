@@ -177,19 +177,23 @@ class StepPlanner(StepLimits):
             grid = np.linspace(lo, hi, CANDIDATES) if hi > lo else np.array([lo])
             extra = [v for v in (tau, self.t_ss) if lo <= v <= hi]
             taus = np.unique(np.concatenate([grid, extra]))
-        knot = search and not late  # capture stepping: the swing hip may bend once
+        # capture stepping: the swing hip may bend once (not yet while turning: there the
+        # line-searched passes stop early, and with the knot more swings were left across
+        # the stance foot, measured 10 of 72 pushed turns within a foot width against 6)
+        knot = search and not late and turn == 0.0
         if knot:
             knots = knot_times(s0, taus, self.r_min)
             Phi, Pw = self.knot_maps(t, taus, SAMPLES, knots)
         else:
             Phi = self.maps(t, taus, SAMPLES)
         crossing = None
-        if knot:  # each landing time also as a crossover clear of the foot
+        if search and not late:  # each landing time also as a crossover clear of the foot
             n = len(taus)
             walk = float(np.sign(self.end @ AHEAD)) or 1.0
             signs = [0.0] + [walk * v for v in VARIANTS]
             taus, Phi = np.tile(taus, len(signs)), np.concatenate([Phi] * len(signs))
-            knots, Pw = np.tile(knots, len(signs)), np.concatenate([Pw] * len(signs))
+            if knot:
+                knots, Pw = np.tile(knots, len(signs)), np.concatenate([Pw] * len(signs))
             crossing = np.repeat(signs, n)
         y0 = np.concatenate([Q, self.R, [1.0]])
         if force is not None:

@@ -8,8 +8,9 @@ offset, slope, single support and swing share, and every 300 frames ``Walker.pla
 ``data/straight_walk_5075c38.npy`` is this record made by the code before the walker
 could turn (commit 5075c38, generated with ``python tests/threelp/straight_walk.py OUT``
 on that commit); the turning walker reproduced it bit for bit.  The push-recovery planner
-of issue 14 (the load transfer, the crossover variants) changed how the pushes are
-caught, so ``data/straight_walk_pushes2.npy`` pins the record since; the undisturbed
+of issue 14 (the load transfer, the crossover variants, the swing hip's knot) changed how
+the pushes are caught, so ``data/straight_walk_pushes3.npy`` pins the record since (made
+after the knot); the undisturbed
 walk before the first push still equals the 5075c38 record bit for bit
 (``test_turning.py`` checks both).
 """

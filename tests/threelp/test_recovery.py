@@ -15,19 +15,15 @@ from threelp import GaitParameters
 from threelp.capturability import FOOT_WIDTH
 
 WEIGHT = GaitParameters().model().weight
-_SIDE = ("pushed toward the stance foot, the swing foot would have to cross over it, and "
-         "the 3LP's swing hip input (a constant and a ramp, the ramp spent on landing at "
-         "rest) gives one lateral path per landing, which cannot go around the stance "
-         "foot; without passing through it (which the walker once did, 16 cm across) it "
-         "side-steps and drifts out")
+_SIDE = ("pushed toward the stance foot at the stride start: the swing hip's knot "
+         "(threelp.swing_knot) lets the swing go around the stance foot, but the planner "
+         "looks one landing ahead and counts the steps after it as side-steps, so it takes "
+         "the quickest side-step and the next step comes too late (pelvis out beside the "
+         "stance foot)")
 KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing note)
     ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
-    "without a crossover",
+    "without a crossover (61 N s with one)",
     ("15% x 0.5 s", "right", 0.0): _SIDE + ": 51 N s vs 45 N s, the bound without one",
-    ("10% x 0.5 s", "right", 0.0): _SIDE + " (34 N s, inside the bound without one, 45)",
-    ("30% x 0.2 s", "right", 0.3): _SIDE,
-    ("15% x 0.5 s", "right", 0.3): _SIDE,
-    ("30% x 0.2 s", "right", 0.6): _SIDE,
 }
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))

@@ -67,7 +67,7 @@ def test_straight_walking_is_unchanged_bit_for_bit() -> None:
     turn."""
     walk = runpy.run_path(str(HERE / "straight_walk.py"))
     record, first_push = walk["record"], walk["FIRST_PUSH"]
-    assert np.array_equal(record(), np.load(HERE / "data" / "straight_walk_pushes2.npy"))
+    assert np.array_equal(record(), np.load(HERE / "data" / "straight_walk_pushes3.npy"))
     # the undisturbed walk is the one of the code before turning existed, bit for bit
     before = np.load(HERE / "data" / "straight_walk_5075c38.npy")
     undisturbed = record(first_push)

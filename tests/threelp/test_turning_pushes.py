@@ -10,11 +10,11 @@ A push against the turn makes the landing being walked turn less (``threelp.stee
 a frame that yaws away from the push would turn the walk's own momentum toward it.
 
 Known shortfall (strict xfails, each measured): 4 of the 72 pushes fall, all pushes toward
-the stance foot that fall on a straight line too (``test_recovery``: a crossover the 3LP's
-swing cannot make without passing through the stance foot); every push caught on a
-straight line is caught during the turn (``test_every_push_caught_straight_is_caught_turning``).
-Of the 68 caught, 6 pass the swing foot closer than a foot width beside the stance foot,
-2 of them through it, after a crossover landing (``PASSES``; the straight walk: none).
+the stance foot (``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the
+turning plans do not bend the swing hip yet (``threelp.stepping``; on a straight line the
+knot catches 2 of these 4), so a crossover cannot go around the stance foot.  Of the 68
+caught, 6 pass the swing foot closer than a foot width beside the stance foot, 2 of them
+through it, after a crossover landing (``PASSES``; the straight walk: none).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from threelp.steering import TURN_CHANGE
 from threelp.walker import GaitParameters, Walker
 
 RATE = 0.5  # [rad/s]
-_SIDE = "toward the stance foot: no crossover without passing through it (test_recovery)"
+_SIDE = "toward the stance foot: turning, the swing hip is not bent, so no crossover"
 FALLS = {  # (rate sign, push, direction, onset): how it falls (measured)
     (1, "30% x 0.2 s", "right", 0.6): _SIDE,
     (-1, "15% x 0.5 s", "right", 0.0): _SIDE + ", a crossed step beyond 0.8 foot length",
@@ -88,10 +88,11 @@ def test_a_push_during_a_turn_is_recovered(sign: int, push: str, direction: str,
     assert np.abs(twin.errors[-1]).max() > 1e-2  # and that is not the straight walk
 
 
-def test_every_push_caught_straight_is_caught_turning() -> None:
-    """The turning falls are a subset of the straight walk's (``test_recovery.KNOWN``)."""
-    straight = {(name, d, o) for (name, d, o) in KNOWN}
-    assert {(name, d, o) for (_, name, d, o) in FALLS} <= straight
+def test_every_turning_fall_is_a_push_toward_the_stance_foot() -> None:
+    """The turning falls (``FALLS``, each a strict xfail) are pushes toward the stance foot
+    (pushed right on the right foot), as the straight walk's (``test_recovery.KNOWN``)."""
+    assert {d for (_, _, d, _) in FALLS} == {"right"}
+    assert {d for (_, d, _) in KNOWN} == {"right"}
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])

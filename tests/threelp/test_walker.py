@@ -338,13 +338,14 @@ def test_soak_random_pushes_and_changes() -> None:
 
 def test_hip_only_control_falls_where_ankle_control_recovers() -> None:
     """Why the ankle (CoP) inputs: with the paper's hip-only design the walker falls on
-    some of these pushes even with its steps adapted (1 of 4 when measured; 4 of 4 with
-    the fixed stride time); with the CoP inputs on none."""
+    some of these pushes even with its steps adapted and its swing hip bent (1 of 4 when
+    measured: the 70 N push toward the stance foot; 4 of 4 with the fixed stride time);
+    with the CoP inputs on none."""
     from threelp.control import TimeProjection
 
     falls = {True: 0, False: 0}
     for ankle in (True, False):
-        for F, timing in (((50, 0), 0.0), ((50, 0), 1 / 3), ((0, 50), 2 / 3), ((0, -50), 0.0)):
+        for F, timing in (((50, 0), 0.0), ((50, 0), 1 / 3), ((0, 50), 2 / 3), ((0, -70), 0.0)):
             gait = DEFAULT.gait()
             w = Walker(gait.model, gait,
                        controller=TimeProjection.design(gait, 0.0, ankle=ankle))
