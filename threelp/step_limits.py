@@ -6,7 +6,9 @@ Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the
 - the landing step within ``STEP_MARGIN`` of the step length and width limits
   (``threelp.gait``);
 - the pelvis within ``STATE_MARGIN`` of its limits from the stance foot and the swing foot
-  within ``STATE_MARGIN`` of the leg's reach;
+  within ``STATE_MARGIN`` of the leg's reach from the pelvis, sideways the step width
+  limit (a swing foot farther out than it may land is a leg abducted past ~45 degrees:
+  with the swing hip's knot the planner once swung it 0.75 m out to catch a push);
 - the feet not closer laterally than a foot width (``FOOT_WIDTH`` foot length) where they
   overlap sagittally (a foot length), guarded at every sample within ``SAMPLE_REACH`` foot
   lengths of the stance foot, since between samples the swing foot moves several cm: the
@@ -68,11 +70,11 @@ def limit_rows(h1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
         return v
 
     pel = STATE_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
-    reach = STATE_MARGIN * STEP_LENGTH_LIMIT * h1
+    reach = STATE_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
     step = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
     Cs = [e(2) - e(4), e(4) - e(2), e(3) - e(5), e(5) - e(3),  # pelvis - stance
           e(0) - e(2), e(2) - e(0), e(1) - e(3), e(3) - e(1)]  # swing - pelvis
-    bs = [pel[0], pel[0], pel[1], pel[1], reach, reach, reach, reach]
+    bs = [pel[0], pel[0], pel[1], pel[1], reach[0], reach[0], reach[1], reach[1]]
     Cl = [e(0) - e(4), e(4) - e(0), e(1) - e(5), e(5) - e(1)]  # landing step
     bl = [step[0], step[0], step[1], step[1]]
     return (np.array(Cs) / h1, np.array(bs) / h1, np.array(Cl) / h1, np.array(bl) / h1)

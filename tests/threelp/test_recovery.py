@@ -24,6 +24,8 @@ KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing 
     ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
     "without a crossover (61 N s with one)",
     ("15% x 0.5 s", "right", 0.0): _SIDE + ": 51 N s vs 45 N s, the bound without one",
+    ("30% x 0.2 s", "right", 0.3): _SIDE + "; caught only by swinging the foot 0.75 m out "
+    "beside the pelvis, beyond the swing's lateral reach (the step width limit, 0.7 h1)",
 }
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))

@@ -41,7 +41,7 @@ _CROSSED = ("caught, but a crossover landing leaves the next swing foot across t
 PASSES = {  # caught, but the swing foot passes closer than a foot width (measured at 60 Hz)
     (1, "15% x 0.5 s", "backward", 0.6): "brushes the stance foot, 81 mm beside it",
     (1, "15% x 0.5 s", "left", 0.3): _CROSSED + ": 47 mm through",
-    (1, "30% x 0.2 s", "forward", 0.0): "brushes the stance foot, 91 mm beside it",
+    (1, "30% x 0.2 s", "forward", 0.0): "brushes the stance foot, 90 mm beside it",
     (1, "10% x 0.5 s", "right", 0.0): _CROSSED + ": 146 mm through",
     (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 44 mm beside it",
     (-1, "30% x 0.2 s", "right", 0.3): "brushes the stance foot, 82 mm beside it",
