@@ -18,7 +18,9 @@ batch of basis evaluations (``flow.basis_batch``).
 For each candidate ``tau`` (a grid over ``[max(MIN_SWING, 0.5 t_ss, s + MIN_REMAINING),
 1.5 t_ss]``, the current plan and the nominal ``t_ss``), with the inputs ``u`` affine in
 the free variables ``z`` (swing-hip constants, stance CoP at both ends of single support;
-the swing-hip ramps keep the landing velocity zero), one of two objectives:
+the swing-hip ramps keep the landing velocity zero; in capture stepping on a straight walk
+also the ramp ``W`` of the swing hip's knot, ``threelp.swing_knot``, so the swing can go
+around the stance foot), one of two objectives:
 
 - time projection (``threelp.control``; the landing time held):
   ``|P^(1/2) (E'(z) - A_cl E)|^2 + |r (u(z) - u_tp)|^2``, the next stride-start error
