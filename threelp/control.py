@@ -15,9 +15,11 @@ swing-hip ramps are eliminated by that constraint; DLQR (``threelp.dlqr``) runs 
 rest with state weights ``diag(1/h1^2 x4, 1/(h1 g) x2)`` and input weights
 ``1 / (M g)^2 * 10^input_cost`` on the swing-hip constants.
 
-Inputs.  DESIGN.md lists the swing-hip torques only.  With them alone the walker falls
+Inputs.  DESIGN.md lists the swing-hip torques only.  With them alone the walker fell
 in 8 of the 12 acceptance pushes (50 N over a whole stride, four directions, three
-timings; ``tests/threelp/test_walker.py``), so the stance-ankle constant and ramp (CoP
+timings) while the stride time was fixed, and with step timing and the swing hip's knot
+it still falls on a 70 N push toward the stance foot that the ankle catches
+(``tests/threelp/test_walker.py``), so the stance-ankle constant and ramp (CoP
 modulation, seed 000 eq. (42)) are inputs too, weighted so that a CoP shift of a tenth
 of the foot costs like a hip torque of ``M g x 0.1 m``, and bounded by the foot (the CoP
 at both ends of single support within ``+-l/2`` sagittal, ``+-0.2 l`` lateral, as boxes
