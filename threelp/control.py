@@ -358,7 +358,9 @@ class TimeProjection(CopBox):
                 ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Free inputs, the map S from the solve's variables to them, their input-weight
         roots and box bounds (cached per design); ``knot`` adds the swing hip's second
-        ramp ``W`` (entries 8, 9 after ``dR[:8]``, weighted as the hip ramps)."""
+        ramp ``W`` (entries 8, 9 after ``dR[:8]``; a torque [N m] reached at the landing,
+        weighted as the hip constants at an input cost of at least 0: the hip ramps'
+        weight is zero, they are spent on the landing velocity)."""
         cache = self.__dict__.setdefault("_layouts", {})
         key = (hip_free, knot)
         if key not in cache:
@@ -370,7 +372,11 @@ class TimeProjection(CopBox):
             if self.ankle:
                 for c0, c1 in ((2, 6), (3, 7)):
                     S[free.index(c1), free.index(c0)] = -1.0
-            weights = np.concatenate([self.input_weights, self.input_weights[4:6]])
+            # W moves the swing's path with the landing held: only its own weight fixes
+            # it, so it costs at least a hip torque at input cost 0 (cheaper, the solve
+            # is singular in that direction)
+            floor = 10.0 ** (max(self.input_cost, 0.0) - self.input_cost)
+            weights = np.concatenate([self.input_weights, floor * self.input_weights[0:2]])
             rw = np.sqrt(weights[free])
             lo, hi = self._bounds(free)
             cache[key] = (free, S, rw, lo, hi)
