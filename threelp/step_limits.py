@@ -58,6 +58,7 @@ STATE_WEIGHT = 100.0  # the pelvis and swing-foot rows: beyond them is a fall
 FEET_WEIGHT = 100.0  # the feet passing through each other is a collision
 CAPTURE_ROW_WEIGHT = 0.1  # the capture-region rows yield first: the next steps catch up
 UNBOUNDED = 1e6  # [m] the bound of a row a candidate does not have
+ARC = 1.0  # x foot width: a pushed swing keeps this near the chord from start to landing
 SAMPLE_REACH = 1.5  # x foot length: swing samples this near the stance foot guard the pass
 
 
@@ -143,7 +144,7 @@ class StepLimits:
 
     def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                      force: np.ndarray | None, Cc: np.ndarray,
-                     crossing: np.ndarray | None = None
+                     crossing: np.ndarray | None = None, start: float | None = None
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Soft constraints ``G z <= h`` ((n, m, nz), (n, m)) of all candidates, their
         weights (m,) and the indices of the no-crossing rows (one per sample)."""
@@ -175,6 +176,15 @@ class StepLimits:
             rows.append(-crossing[:, None, None] * (AHEAD @ qz[:, -1])[:, None] / self.h1)
             bounds.append(((crossing * (qc[:, -1] @ AHEAD) - need) / self.h1)[:, None])
             weights.append(FEET_WEIGHT)
+        if start is not None:  # the bent swing's path near the chord from start to landing
+            f = (np.arange(1, k) / k)[None, :, None]
+            band = side[:, :-1] - f * side[:, -1:]  # (n, k - 1, nz)
+            sq = qc @ SIDE  # (n, k)
+            off = sq[:, :-1] - (1.0 - f[..., 0]) * start - f[..., 0] * sq[:, -1:]
+            reach = ARC * self.w_min
+            rows.append(np.concatenate([band, -band], axis=1) / self.h1)
+            bounds.append(np.concatenate([reach - off, reach + off], axis=1) / self.h1)
+            weights.append(STATE_WEIGHT)
         G = np.concatenate(rows, axis=1)
         h = np.concatenate(bounds, axis=1)
         wt = np.concatenate([np.full(r.shape[1], w) for r, w in zip(rows, weights, strict=True)])

@@ -55,7 +55,7 @@ import numpy as np
 
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.flow import _extend, basis_batch, stride_flow
-from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, StepLimits
+from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, SIDE, StepLimits
 from threelp.swing_knot import Knot, Plan, knot_columns, knot_times
 from threelp.yaw import landing_map
 
@@ -160,7 +160,8 @@ class StepPlanner(StepLimits):
     def plan(self, Q: np.ndarray, t: float, tau: float, current: np.ndarray,
              target: np.ndarray, anchor: np.ndarray, search: bool,
              force: np.ndarray | None = None, turn: float = 0.0,
-             landing: np.ndarray | None = None) -> tuple[Plan, float, float]:
+             landing: np.ndarray | None = None, cross: float = 0.0
+             ) -> tuple[Plan, float, float]:
         """``(Plan, J, penalty)``: the inputs from stride time ``t`` on, the landing time and
         (capture stepping) the swing hip's knot (``threelp.swing_knot``).
 
@@ -209,7 +210,8 @@ class StepPlanner(StepLimits):
         u0, Uz, ok = self._inputs(q0[:, -1], Qu[:, -1], free, S, late, current)
         rows = self._landing_rows(turn, landing)
         z, J, pen = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target, anchor,
-                                force, search, rows, crossing)
+                                force, search, rows, crossing,
+                                float(SIDE @ Q) if knot else None)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
         if crossing is not None:  # a crossover only where the free landing meets a limit
@@ -221,14 +223,16 @@ class StepPlanner(StepLimits):
         i = int(np.argmin(J))
         # the landing planned so far stays unless another is better by HOLD (a plan that
         # flips between near-equal landings from frame to frame jerks the feet and forces)
-        same = np.flatnonzero((taus == tau) & np.isfinite(J))
+        held = taus == tau if crossing is None else (taus == tau) & (crossing == cross)
+        same = np.flatnonzero(held & np.isfinite(J))
         if same.size:
             k = int(same[np.argmin(J[same])])
             if J[k] <= J[i] * (1.0 + HOLD):
                 i = k
         u = u0[i] + Uz[i] @ z[i]
         bend = Knot(float(knots[i]), u[8:10]) if knot and np.isfinite(knots[i]) else None
-        return Plan(u[:8], float(taus[i]), bend), float(J[i]), float(pen[i])
+        side = 0.0 if crossing is None else float(crossing[i])
+        return Plan(u[:8], float(taus[i]), bend, side), float(J[i]), float(pen[i])
 
     def _landing_rows(self, turn: float, landing: np.ndarray | None
                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
@@ -272,7 +276,7 @@ class StepPlanner(StepLimits):
                free: list[int], target: np.ndarray, anchor: np.ndarray,
                force: np.ndarray | None, capture: bool,
                rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
-               crossing: np.ndarray | None = None
+               crossing: np.ndarray | None = None, start: float | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The penalized QPs of all candidates at once (``q0`` (n, k, 12), ``Qu``
         (n, k, 12, 8)): ``(z (n, nz), J (n,), penalty (n,))``."""
@@ -300,7 +304,7 @@ class StepPlanner(StepLimits):
             A1 = np.concatenate([V @ B, np.broadcast_to(RS, (n, *RS.shape))], axis=1)
             b1 = np.concatenate([(target - a) @ V.T,
                                  np.broadcast_to(rw * anchor[free], (n, nz))], axis=1)
-        G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing)
+        G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing, start)
         ahead = qc @ AHEAD  # (n, k): swing foot ahead of the stance foot
         ahead_z = AHEAD @ qz  # (n, k, nz)
         A1t = A1.transpose(0, 2, 1)

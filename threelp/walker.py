@@ -128,6 +128,7 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         self._start_clock()
         self.dU = np.zeros(8)
         self._knot: tuple[float, np.ndarray] | None = None  # (stride time [s], dU from then)
+        self._cross = 0.0  # the planned landing's crossover (threelp.swing_knot.Plan)
         self._disturbed = False
         self._observing = False  # a disturbance observer runs while pushes act
         self._force_seen: np.ndarray | None = None
@@ -240,8 +241,8 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         share = self.swing_share
         plan = self.controller._plan(self._frame(self.q), self.t, self.t_ss, self.foot_error,
                                      self.dU if self.t > 0 else None, True, F,
-                                     -self.d * self.turn)
-        self.t_ss = plan.tau
+                                     -self.d * self.turn, self._cross if self.t > 0 else 0.0)
+        self.t_ss, self._cross = plan.tau, plan.cross
         if self.t > self.gait.t_ds:  # the rest of the swing spreads over the new landing
             self._share_at = (self.t, share)
         self.dU = self.controller._clip(plan.dU)

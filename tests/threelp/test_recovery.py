@@ -23,7 +23,6 @@ _SIDE = ("pushed toward the stance foot at the stride start: the swing hip's kno
 KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing note)
     ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
     "without a crossover (61 N s with one)",
-    ("15% x 0.5 s", "right", 0.0): _SIDE + ": 51 N s vs 45 N s, the bound without one",
     ("30% x 0.2 s", "right", 0.3): _SIDE + "; caught only by swinging the foot 0.75 m out "
     "beside the pelvis, beyond the swing's lateral reach (the step width limit, 0.7 h1)",
 }
@@ -51,3 +50,38 @@ def test_the_pushes_a_person_catches(push: str, direction: str, onset: float) ->
     # they overlap (the planner's margin 5 mm; measured at 60 Hz, worst 98.4 mm)
     width = FOOT_WIDTH * w.model.body.foot_length
     assert min(passes, default=np.inf) > width - 0.005
+
+
+def _chord_deviation(direction: str, onset: float, share: float, duration: float) -> float:
+    """The largest lateral distance [m] of the swing foot (from the stance foot) from the
+    straight line between where its single support began and where it landed, against
+    the swing share, over the strides after the push (``inf`` if it fell)."""
+    tracks: dict[int, list[tuple[float, float]]] = {}
+
+    def watch(w: threelp.Walker) -> None:
+        s = w.state
+        if s.phase == "single":
+            c, si = np.cos(s.heading), np.sin(s.heading)
+            r = s.swing_foot[:2] - s.stance_foot[:2]
+            tracks.setdefault(w.stride, []).append((w.swing_share, -si * r[0] + c * r[1]))
+
+    fall, _ = push_trial(direction, onset, share * WEIGHT, duration, watch=watch)
+    if fall is not None:
+        return np.inf
+    worst = 0.0
+    for pts in tracks.values():
+        a = np.array(pts)
+        if len(a) < 4:
+            continue
+        f = (a[:, 0] - a[0, 0]) / max(a[-1, 0] - a[0, 0], 1e-9)
+        worst = max(worst, float(np.abs(a[:, 1] - a[0, 1] - f * (a[-1, 1] - a[0, 1])).max()))
+    return worst
+
+
+def test_a_pushed_swing_goes_around_the_stance_foot_close_to_its_chord() -> None:
+    """Pushed toward the stance foot, the swing goes around it (the knot) without a wide
+    arc: within 0.35 m of the straight line from its start to its landing (measured
+    0.30 m at worst; 0.50 m without the planner's band, ``threelp.step_limits.ARC``)."""
+    worst = max(_chord_deviation("right", onset, share, duration)
+                for onset in (0.0, 0.3) for share, duration in ((0.10, 0.5), (0.15, 0.5)))
+    assert worst < 0.35
