@@ -114,6 +114,17 @@ def transfer_loss(w: float, t_ds: float) -> float:
     return 1.0 - (-math.expm1(-x)) / x
 
 
+def landing_offset(lim: CaptureLimits) -> np.ndarray:
+    """(2, 12): the effective capture-point offset from the landing foot per axis, linear
+    in the 3LP state at the landing (right-stance frame: ``X2`` the landing foot, ``x1``
+    the pelvis, ``X3`` the stance foot): ``x1 + x1dot / w - X2 + kappa (X2 - X3)`` (the
+    load moves over the double support that follows, eq. (2))."""
+    C = np.zeros((2, 12))
+    for k in range(2):
+        C[k, [2 + k, 8 + k, k, 4 + k]] = [1.0, 1.0 / lim.w, lim.kappa - 1.0, -lim.kappa]
+    return C
+
+
 def limits(gait: Gait, *, transfer: bool = True, crossover: bool = True) -> CaptureLimits:
     """The capture limits of ``gait``'s body and step limits (the walker's own: timing
     window, CoP box, step length and width, a crossed landing at most ``CROSS`` foot

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from threelp.capturability import CROSS, FOOT_WIDTH, capture_regions, limits
+from threelp.capturability import CROSS, FOOT_WIDTH, capture_regions, landing_offset, limits
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 
 if TYPE_CHECKING:
@@ -114,12 +114,8 @@ class StepLimits:
         self.capture = regions
         # lo <= x1 + x1dot / w - X2 + kappa (X2 - X3) <= hi per axis: the effective offset
         # of the capture point from the new foot (the load moves over double support)
-        C = np.zeros((4, 12))
-        kappa = lim.kappa
-        for k in range(2):
-            C[2 * k, [2 + k, 8 + k, k, 4 + k]] = [1.0, 1.0 / w, kappa - 1.0, -kappa]
-            C[2 * k + 1] = -C[2 * k]
-        self.Cc = C / h1
+        off = landing_offset(lim)
+        self.Cc = np.stack([off[0], -off[0], off[1], -off[1]]) / h1
         self.bc = CAPTURE_MARGIN * np.array([regions[0, 1], -regions[0, 0], regions[1, 1],
                                            -regions[1, 0]]) / h1
         self.w_lip = w

@@ -136,6 +136,14 @@ class StepPlanner(StepLimits):
         Pw[i, j] = knot_columns(A, knots[i], taus[i])
         return Phi, Pw
 
+    def segment(self, a: float, b: float, tau: float) -> np.ndarray:
+        """``Phi`` (12, 26) of a stride from stride time ``a`` to ``b`` [s] (``0 <= a <= b
+        <= t_ds + tau``) when its single support lasts ``tau`` [s]."""
+        if self.ds is not None and b <= self.t_ds:
+            return self.ds.map(b - a, a)
+        sig = b - self.t_ds - max(a - self.t_ds, 0.0)
+        return self._from(a, np.array([sig]), np.array([tau]))[0]
+
     def _from(self, t: float, sig: np.ndarray, taus: np.ndarray) -> np.ndarray:
         """``Phi`` (m, 12, 26) from stride time ``t`` over ``sig`` (m,) [s] of single
         support (through the rest of double support first), the ramps over ``taus``."""

@@ -12,8 +12,11 @@ from tests.benchmarks.harness import Harness, median_time
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, largest_survived, push_trial
 from threelp.capturability import largest_push, limits
 from threelp.control import TimeProjection
+from threelp.recovery_bound import largest_push_3lp
 from threelp.walker import PUSH_LIMIT, GaitParameters, Walker
 from threelp.walker_batch import WalkerBatch
+
+HUMAN_HIP = 3.0  # [N m/kg] about a young adult's peak hip moment
 
 
 def benchmarks(h: Harness) -> None:
@@ -99,16 +102,19 @@ def push_scan() -> None:
     """The issue 14 table: falls at the acceptance pushes and the largest 0.2 s push
     survived per direction and onset, as a ratio of the capturability bound (the load
     moving over double support, ``threelp.capturability``), next to Koolen et al.'s bound
-    (the load moved at the landing) and the bound without a crossover (every step a foot
-    width on its own side: what the 3LP swing can do toward the stance foot)."""
-    gait = GaitParameters().gait()
+    (the load moved at the landing), the bound without a crossover (every step a foot
+    width on its own side) and the 3LP's own bound (``threelp.recovery_bound``: some plan
+    of the walker's inputs over two strides, the push known, unbounded hip torque and at
+    most ``HUMAN_HIP`` N m/kg), with its share of the pendulum's bound."""
+    gait, ctrl = GaitParameters().solved()
     W = gait.model.weight
     pushes = {"10%x0.5s": (0.10, 0.5), "15%x0.5s": (0.15, 0.5), "30%x0.2s": (0.30, 0.2)}
     print("\npush scan (default walk 70 kg, 1.7 m, 1 m/s, 1.7 steps/s; onsets 0/30/60 % "
           "of a step; 12 strides after); impulses [N s] of 0.2 s pushes")
     print(f"{'direction':<10}{'onset':>6}  " + "".join(f"{k:>10}" for k in pushes)
           + f"{'survived':>10}{'bound':>7}{'ratio':>7}{'Koolen':>8}{'ratio':>7}"
-          + f"{'no-cross':>9}{'ratio':>7}")
+          + f"{'no-cross':>9}{'ratio':>7}{'3LP':>6}{'ratio':>7}{'of LIP':>7}"
+          + f"{'3LP<=hip':>9}{'of LIP':>7}")
     falls = {k: 0 for k in pushes}
     ratios: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
     side_step = limits(gait, crossover=False)
@@ -123,13 +129,17 @@ def push_scan() -> None:
             bound = largest_push(gait, u, 0.2, o)
             koolen = largest_push(gait, u, 0.2, o, transfer=False)
             nocross = largest_push(gait, u, 0.2, o, lim=side_step)
+            own = largest_push_3lp(ctrl, u, 0.2, o)
+            human = largest_push_3lp(ctrl, u, 0.2, o, hip_limit=HUMAN_HIP * gait.model.body.mass)
             high = min(koolen / 0.2, PUSH_LIMIT * W)
             survived = largest_survived(d, o, 0.2, high) * 0.2
             ratios[d].append(survived / bound)
             print(f"{d:<10}{o:>6.1f}  " + "".join(f"{r:>10}" for r in row)
                   + f"{survived:>10.0f}{bound:>7.0f}{survived / bound:>7.2f}"
                   + f"{koolen:>8.0f}{survived / koolen:>7.2f}"
-                  + f"{nocross:>9.0f}{survived / nocross:>7.2f}", flush=True)
+                  + f"{nocross:>9.0f}{survived / nocross:>7.2f}"
+                  + f"{own:>6.0f}{survived / own:>7.2f}{own / bound:>7.2f}"
+                  + f"{human:>9.0f}{human / bound:>7.2f}", flush=True)
     print("falls of 12: " + ", ".join(f"{k} {v}" for k, v in falls.items()))
     print("ratio to the bound (min over onsets): " + ", ".join(
         f"{d} {min(r):.2f}" for d, r in ratios.items()))
