@@ -27,7 +27,8 @@ import numpy as np
 from app.settings import SETTINGS, SPECS, Settings, bounds, clamp
 from threelp.control import TimeProjection
 from threelp.errors import GaitError, ThreeLPError
-from threelp.gait import STEP_LENGTH_LIMIT, Gait, limit_errors, scenario
+from threelp.gait import STEP_LENGTH_LIMIT, Gait, limit_errors
+from threelp.scenarios import scenario
 from threelp.symmetry import relaxed_stride_time
 from threelp.walker import GaitParameters
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass, fields, replace
 
 from threelp.body import Body
 from threelp.errors import ParameterError, check_range
-from threelp.gait import SCENARIOS
+from threelp.scenarios import SCENARIOS
 from threelp.walker import GaitParameters
 
 __all__ = [

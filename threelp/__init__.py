@@ -18,10 +18,11 @@ from threelp.errors import (
     ThreeLPError,
 )
 from threelp.flow import StrideFlow, stride_flow, transition
-from threelp.gait import SCENARIOS, Gait, periodic_gait, scenario
+from threelp.gait import Gait, periodic_gait
 from threelp.model import Model
 from threelp.parameters import GaitParameters
 from threelp.pushes import Push
+from threelp.scenarios import SCENARIOS, scenario
 from threelp.snapshot import Snapshot, StepPlan, WalkerState
 from threelp.symmetry import D_matrix, relaxed_stride_time, singular_values
 from threelp.walker import Walker

@@ -9,7 +9,8 @@ from app.cli import build_parser, main, settings_from_args
 from app.feasible import SCENARIO_MARGIN, feasible, scenario_defaults, scenario_speed
 from app.loop import WalkLoop
 from app.settings import Settings
-from threelp.gait import SCENARIOS, STEP_LENGTH_LIMIT, scenario
+from threelp.gait import STEP_LENGTH_LIMIT
+from threelp.scenarios import SCENARIOS, scenario
 
 BODIES = [("human", 70.0, 1.7), ("ijrr_adult", 70.0, 1.7), ("ijrr_kid", 30.0, 1.0),
           ("human", 90.0, 1.95)]

@@ -34,7 +34,8 @@ from threelp import energetics as en
 from threelp import frames, symmetry
 from threelp.errors import ThreeLPError
 from threelp.flow import stride_flow
-from threelp.gait import SCENARIOS, Gait, scenario
+from threelp.gait import Gait
+from threelp.scenarios import SCENARIOS, scenario
 from threelp.symmetry import T, relaxed_stride_time
 from threelp.walker import GaitParameters
 from threelp.wrenches import leg_cycle

@@ -22,7 +22,7 @@ from app.compute import Compute, ComputeError, Job
 from app.panel import PanelFrame
 from app.panels.analysis.figures import COLORS, FIG9, FIG10, MAPS, PlotData
 from app.settings import SPECS
-from threelp.gait import SCENARIOS
+from threelp.scenarios import SCENARIOS
 from threelp.walker import GaitParameters
 
 __all__ = ["JOBS", "AnalysisPanel"]
