@@ -37,6 +37,15 @@ class CopBox:
             box = self.__dict__["_box"] = (-half - nominal, half - nominal)
         return box
 
+    def cop_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` [N m] of the ankle corrections ``[sag0, lat0, sag1, lat1]`` at the
+        start and end of single support that keep the CoP inside the foot (``_cop_box``;
+        the hip-only design has no ankle inputs: zero)."""
+        if self.cop_limits is None:
+            return np.zeros(4), np.zeros(4)
+        lo, hi = self._cop_box()
+        return lo.copy(), hi.copy()
+
     def within_bounds(self, dU: np.ndarray) -> bool:
         """Whether the correction ``dU`` (8) keeps the stance CoP inside the foot."""
         return self._within(check_array("dU", dU, shape=(8,)))

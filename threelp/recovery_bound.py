@@ -63,7 +63,7 @@ NV = 10  # inputs per stride: dU (8) and the knot's W (2)
 MIRROR = np.array([1.0, -1.0] * 6)
 
 
-class _Program:
+class _Rows:
     """Rows ``lo <= a v <= hi`` over the inputs ``v`` (and binaries after them)."""
 
     def __init__(self, n: int) -> None:
@@ -121,7 +121,7 @@ def _stride(ctrl: TimeProjection, A: np.ndarray, k: int, t0: float, tau: float,
     return out, sk, samples - t_ds
 
 
-def _hip_rows(lp: _Program, R: np.ndarray, k: int, s: np.ndarray, tau: float, sk: float,
+def _hip_rows(lp: _Rows, R: np.ndarray, k: int, s: np.ndarray, tau: float, sk: float,
               hip_limit: float) -> None:
     """``|u_h(s)| <= hip_limit`` [N m] per axis at the single-support times ``s`` [s]: the
     gait's hip input and the correction, ``U_h + (s / tau) V_h + max(0, s - s_k) / tau W``."""
@@ -137,7 +137,7 @@ def _hip_rows(lp: _Program, R: np.ndarray, k: int, s: np.ndarray, tau: float, sk
             lp.add(row, -hip_limit, hip_limit)
 
 
-def _limits(lp: _Program, ctrl: TimeProjection, states: list[np.ndarray], k: int,
+def _limits(lp: _Rows, ctrl: TimeProjection, states: list[np.ndarray], k: int,
             has_knot: bool, last: bool, region: np.ndarray, offset: np.ndarray,
             binaries: int) -> None:
     """Stride ``k``'s rows (module docstring); the binaries of its samples start at
@@ -167,7 +167,7 @@ def _limits(lp: _Program, ctrl: TimeProjection, states: list[np.ndarray], k: int
     lp.add(L[1] - L[5], -pl.cross, Ly)
     lp.add(L[6], 0.0, 0.0)  # at rest
     lp.add(L[7], 0.0, 0.0)
-    lo, hi = ctrl._cop_box()  # the CoP inside the foot at both ends of single support
+    lo, hi = ctrl.cop_bounds()  # the CoP inside the foot at both ends of single support
     base = NV * k
     for i, (c0, c1) in enumerate(((2, None), (3, None), (2, 6), (3, 7))):
         row = np.zeros(lp.n + 1)
@@ -206,7 +206,7 @@ def _solve(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: floa
     n = len(taus)
     nv = NV * n
     nb = 3 * SAMPLES * n
-    lp = _Program(nv + nb)
+    lp = _Rows(nv + nb)
     lim = limits(g)
     region = capture_regions(lim)[:, 1]  # the left foot stands next (right-stance frame)
     offset = landing_offset(lim)
