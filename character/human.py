@@ -48,7 +48,7 @@ from character.legs import (
 from character.pelvis_motion import pelvis_angles, pelvis_orientation
 from character.smooth import smax, smin
 from character.style import Style, forward_weight, speed_factor
-from character.turning import LEAD, body_yaw, lean, swing_foot_yaw, walk_rate
+from character.turning import LEAD, body_yaw, drawn_landing_yaw, lean, swing_foot_yaw, walk_rate
 from character.upper_body import upper_body
 from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, moved, rot_x, rot_y, rot_z
 from threelp import frames as world
@@ -135,20 +135,31 @@ def _frame(s: Snapshot) -> Mat:
 _FRAMES: dict[tuple[float, float, float], Mat] = {}  # memo of _frame
 
 
+def _landing_yaw(s: Snapshot, t: float) -> float:
+    """The landing yaw [rad] drawn at stride time ``t`` (``drawn_landing_yaw`` from the
+    progress at which a push changed it; the snapshot's when none did)."""
+    if s.landing_yaw_from is None:
+        return s.landing_yaw
+    T = s.t_ds + _t_ss(s)
+    tau0 = (s.t_ds + s.landing_yaw_share * _t_ss(s)) / T  # as _clock draws that share
+    return drawn_landing_yaw(t / T, s.landing_yaw, s.landing_yaw_from, tau0)
+
+
 def _turn(s: Snapshot, t: float, gravity: float) -> _Turn:
     """The body's world yaws and lean at stride time ``t`` (``character.turning``)."""
     if s.heading == 0.0 and s.frame_yaw == 0.0 and s.swing_yaw == 0.0 and (
-            s.landing_yaw == 0.0):
+            s.landing_yaw == 0.0 and s.landing_yaw_from is None):
         return _STRAIGHT
     T = s.t_ds + _t_ss(s)
     tau = t / T
     h = s.heading + s.frame_yaw
-    rel = body_yaw(tau, s.swing_yaw, s.landing_yaw)
-    y = {k: h + body_yaw(tau, s.swing_yaw, s.landing_yaw, LEAD[k]) for k in LEAD}
+    L = _landing_yaw(s, t)
+    rel = body_yaw(tau, s.swing_yaw, L)
+    y = {k: h + body_yaw(tau, s.swing_yaw, L, LEAD[k]) for k in LEAD}
     # forward speed along the walking direction and the rate it turns at (both the same
     # seen from either frame at a touch-down)
     v = float(s.q[8]) * math.cos(rel) + float(s.q[9]) * math.sin(rel)
-    omega = walk_rate(tau, s.swing_yaw, s.landing_yaw, T)
+    omega = walk_rate(tau, s.swing_yaw, L, T)
     return _Turn(walk=h + rel, speed=v, lean=lean(v, omega, gravity), **y)
 
 
@@ -188,7 +199,7 @@ def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
     else:
         trail = swing_leg(other, other_c, x2, (q[6], q[7]), x3, G, st,
                           (p0, tan_phi, offs[other]), clearance, start,
-                          swing_foot_yaw(other_c.s, s.swing_yaw, s.landing_yaw))
+                          swing_foot_yaw(other_c.s, s.swing_yaw, _landing_yaw(s, t)))
     share = lead.weight + trail.weight
     z = (lead.weight * lead.hold + trail.weight * trail.hold) / share if share > 1e-9 else (
         min(lead.hold, trail.hold))
@@ -229,7 +240,7 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
         return None
     key = (s.q_toe_off.tobytes(), s.d, s.t_ds, _t_ss(s), s.slope, s.body, clearance,
            None if s.model is None else s.model.gravity, s.heading + s.frame_yaw,
-           s.swing_yaw, s.landing_yaw, s.turn_rate)
+           s.swing_yaw, s.landing_yaw, s.landing_yaw_from, s.landing_yaw_share, s.turn_rate)
     hit = _TOE_OFF.get(key)
     if hit is not None:
         return hit

@@ -31,6 +31,11 @@ landing's turn, and a snapshot carries the yaws of its feet relative to its fram
   before the feet (Patla et al. 1999; Hollands et al. 2001); each adds ``LEAD`` shares
   of the stride's turn ``(landing - swing) / 2`` as ``sin^2(pi tau)`` (zero with zero
   rate at the touch-downs, where the frames change).
+- A push against the turn makes the landing turn less mid-stride (``threelp.steering``):
+  the drawn landing yaw moves from the yaw before (``landing_yaw_from``) to the new one
+  as a smoothstep over the rest of the stride from the progress ``tau0`` where it
+  changed (``drawn_landing_yaw``), so the swinging foot and the body turn on without a
+  jump and still land along the new frame.
 - The lean into the turn balances gravity and the centripetal acceleration of walking
   at speed ``v`` on a curve of rate ``omega``: ``tan(lean) = v omega / g`` (a roll
   toward the inside of the turn), continuous with ``omega(tau)``.
@@ -42,11 +47,23 @@ import math
 
 from character.smooth import smoothstep
 
-__all__ = ["LEAD", "TRAVEL", "body_yaw", "lean", "swing_foot_yaw", "walk_rate"]
+__all__ = ["LEAD", "TRAVEL", "body_yaw", "drawn_landing_yaw", "lean", "swing_foot_yaw",
+           "walk_rate"]
 
 TRAVEL = 0.3  # the walking direction ahead of the feet's bisector [stride heading changes]
 # yaw ahead of the walking direction [stride turns]; below 2 / pi, so none turns back
 LEAD = {"pelvis": 0.2, "trunk": 0.4, "head": 0.6}
+
+
+def drawn_landing_yaw(tau: float, landing_yaw: float, before: float, tau0: float) -> float:
+    """The landing yaw [rad] drawn at stride progress ``tau`` when it changed from
+    ``before`` at progress ``tau0``: ``before + (landing - before) smoothstep((tau - tau0)
+    / (1 - tau0))`` (``before`` up to ``tau0``, the landing yaw at the touch-down)."""
+    if tau <= tau0:
+        return before
+    if tau0 >= 1.0:
+        return landing_yaw
+    return before + (landing_yaw - before) * smoothstep(min((tau - tau0) / (1.0 - tau0), 1.0))
 
 
 def swing_foot_yaw(s: float, swing_yaw: float, landing_yaw: float) -> float:

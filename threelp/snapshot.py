@@ -65,7 +65,10 @@ class Snapshot:
     - ``swing_yaw``: the swing foot's own last landing, ``-turn`` of the touch-down that
       started this stride.  The trailing foot keeps it through double support (standing,
       it does not rotate on the ground); in the swing the foot turns toward
-    - ``landing_yaw``: the yaw it lands with, the next frame's (fixed for the stride);
+    - ``landing_yaw``: the yaw it lands with, the next frame's (fixed for the stride,
+      unless a push against the turn makes it turn less: ``landing_yaw_from`` is then the
+      yaw before and ``landing_yaw_share`` the swing share when it changed, from which
+      the drawn body blends to the new one);
     - ``turn_rate`` [rad/s]: ``landing_yaw`` over the stride's nominal duration
       ``t_ds + t_ss_nominal`` (the rate the walk turns at now).
 
@@ -102,6 +105,9 @@ class Snapshot:
     stance_yaw: float = 0.0  # [rad] the stance foot's yaw relative to the stride frame
     swing_yaw: float = 0.0  # [rad] the swing (trailing) foot's, from its own landing
     landing_yaw: float = 0.0  # [rad] the swing foot's at this stride's landing
+    landing_yaw_from: float | None = None  # [rad] its value before a push made the
+    # landing turn less in this stride (``threelp.steering``; None: it did not)
+    landing_yaw_share: float = 0.0  # the swing share when it did
     turn_rate: float = 0.0  # [rad/s] landing_yaw / (t_ds + t_ss_nominal)
 
     @property

@@ -135,6 +135,8 @@ class WalkerSteering:
         prev = self.turn_before
         turn = float(min(max(0.0, prev - TURN_CHANGE), prev + TURN_CHANGE))
         if abs(turn) < abs(self.turn):
+            if self.turn_changed is None:  # drawn: blended in from here (Snapshot)
+                self.turn_changed = (self.turn, self.swing_share)
             self.turn = turn
 
     def _yaw_frame(self: Walker) -> float:
@@ -151,5 +153,7 @@ class WalkerSteering:
 
     def _heading_reset(self: Walker) -> None:
         self.turn = 0.0  # [rad] yaw of the next stride frame, at this stride's landing
+        # (turn [rad], swing share) before a push made this stride's landing turn less
+        self.turn_changed: tuple[float, float] | None = None
         self.turn_before = 0.0  # [rad] yaw at the touch-down that started this stride
 

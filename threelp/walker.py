@@ -359,6 +359,7 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
             self.offset = self.offset + (stride_to_world(heading_before, slope_before) -
                                          stride_to_world(self.heading, self.model.slope)) @ foot
         self.turn = self._next_turn()
+        self.turn_changed = None
         self._torso_from = torso_before
         self._slope_from = slope_before
         tilted = slope_before != 0.0 or self.model.slope != 0.0

@@ -108,6 +108,10 @@ class WalkerViews:
                         heading=drawn_heading, frame_yaw=drawn_yaw,
                         swing_yaw=-self.turn_before,
                         landing_yaw=self.turn,
+                        landing_yaw_from=None if self.turn_changed is None else
+                        self.turn_changed[0],
+                        landing_yaw_share=0.0 if self.turn_changed is None else
+                        self.turn_changed[1],
                         turn_rate=self.turn / (g.t_ds + self.t_ss_nominal))
 
     def plan(self, steps: int = 3) -> StepPlan:

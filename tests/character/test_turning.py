@@ -222,3 +222,31 @@ def test_nothing_enters_the_ground_while_turning(turn):
         for j, x in p.joints.items():
             if j.split("_")[0] in ("heel", "mtp", "toe", "ankle", "knee"):
                 assert frames.slope_point(s, x)[2] > -GROUND_TOL, (name, j, s.time)
+
+
+def test_a_push_that_makes_the_landing_turn_less_turns_the_body_on_smoothly():
+    """Turning right, pushed left mid-swing: the landing turns less from then on
+    (``threelp.steering``), and the swinging foot and the body blend to the new landing
+    yaw (``drawn_landing_yaw``) instead of jumping (measured: the swing foot jumped
+    2.7 deg in a 240 fps frame; unpushed its largest step is 0.4 deg)."""
+    from threelp.walker import GaitParameters, Walker
+
+    w = Walker.from_parameters(GaitParameters())
+    w.set(turn_rate=-0.5)
+    T = w.gait.t_stride
+    w.advance(4 * T + 0.5 * T)
+    w.push((0.0, 0.1 * w.model.weight), 0.1)
+    last, worst, changed = None, {}, False
+    for _ in range(120):  # the rest of the stride and the next
+        w.advance(1 / 240)
+        s = w.snapshot()
+        changed |= s.landing_yaw_from is not None
+        p = pose(s)
+        yaws = {k: _yaw(p.joints[f"toe_{k}"] - p.joints[f"heel_{k}"]) for k in ("left", "right")}
+        yaws |= {seg: _yaw(_forward(p, seg)) for seg in ("pelvis", "torso", "head")}
+        if last is not None and last[0] == s.stride:
+            for k, y in yaws.items():
+                worst[k] = max(worst.get(k, 0.0), abs(math.degrees(_wrap(y - last[1][k]))))
+        last = (s.stride, yaws)
+    assert changed  # the push did make the landing turn less
+    assert max(worst.values()) < 1.0, worst
