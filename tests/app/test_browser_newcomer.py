@@ -70,9 +70,11 @@ def test_the_overlay_walks_with_the_body(served):
     wait_for(lambda: app.frames > 150, timeout=90)  # walking, live plots on
     time.sleep(3.0)
     seen = []
-    for _ in range(4):
+    # eight phases of the gait over 2.8 s: how much of the overlay the body hides varies
+    # with the pose (one frame 1 red pixel, another 55), so four were too few to count on
+    for _ in range(8):
         seen.append(_off_body(page.locator("canvas").first.screenshot()))
-        time.sleep(0.7)
+        time.sleep(0.35)
     print("red pixels off the body / all:", seen)
     assert sum(n for _, n in seen) > 20, f"no overlay in view: {seen}"
     assert max(off for off, _ in seen) <= 25, seen
