@@ -311,10 +311,12 @@ class TimeProjection(CopBox):
     def plan(self, Q: np.ndarray, t: float, tau: float | None = None,
              foot: np.ndarray | None = None, current: np.ndarray | None = None,
              search: bool = True) -> Plan:
-        """``Plan(dR[:8] [N m], tau [s], knot)``: the correction from stride time ``t`` on,
-        the single-support duration to land after (module docstring, ``threelp.stepping``)
-        and the swing hip's knot (``threelp.swing_knot``; ``None`` unless capture stepping
-        bends the hip torque: from ``knot.s`` on the correction is ``knot.after(dU, tau)``).
+        """``Plan(dR[:8] [N m], tau [s], knot, cross)``: the correction from stride time
+        ``t`` on, the single-support duration to land after (module docstring,
+        ``threelp.stepping``), the swing hip's knot (``threelp.swing_knot``; ``None``
+        unless capture stepping bends the hip torque: from ``knot.s`` on the correction is
+        ``knot.after(dU, tau)``) and whether the landing is a crossover (+1 / -1 clear
+        ahead / behind the stance foot, 0 not).
 
         ``Q`` is the measured state (right-stance frame), ``tau`` the single support
         planned so far (default the gait's), ``foot`` the trailing foot's stride-start

@@ -2,7 +2,8 @@
 (70 kg, 1.7 m, 1 m/s, 1.7 steps/s) in four directions at three onsets (0, 30, 60 % of a
 step).  The walker walks on for 12 strides: no fall, and back on its gait (stride-start
 error under 1 mm / 1 mm/s).  The benchmark (``python -m tests.benchmarks walker``) prints
-the full scan with the largest impulses and their ratios to the capturability bound."""
+the full scan with the largest impulses and their ratios to the capturability bound
+and to the 3LP's own bound (``threelp.recovery_bound``)."""
 
 from __future__ import annotations
 
