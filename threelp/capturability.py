@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,7 +62,8 @@ from threelp.errors import check_array, check_instance, check_int, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT, Gait
 
 __all__ = ["CROSS", "FOOT_WIDTH", "MIN_SWING", "TIMING_RANGE", "CaptureLimits", "capturable",
-           "capture_regions", "largest_push", "limits", "timing_window", "transfer_loss"]
+           "capture_regions", "landing_offset", "largest_impulse", "largest_push", "limits",
+           "timing_window", "transfer_loss", "unit_direction"]
 
 TIMING_RANGE = (0.5, 1.5)  # single support as a share of the gait's t_ss
 MIN_SWING = 0.2  # [s] quickest swing of an adult (h1 = 0.891 m, g = 9.81); scales sqrt(h1/g)
@@ -321,10 +323,7 @@ def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: floa
     ``transfer``: the load moves over double support (``limits``); ``lim``: other limits
     (e.g. no crossover) instead of ``limits(gait, transfer=transfer)``."""
     check_instance("gait", gait, Gait)
-    u = check_array("direction", direction, shape=(2,))
-    if not np.linalg.norm(u) > 0:
-        check_range("|direction|", 0.0, 0.0, None, open_low=True)
-    u = u / np.linalg.norm(u)
+    u = unit_direction(direction)
     duration = check_range("duration", duration, 0.0, 5.0, "s", open_low=True)
     onset = check_range("onset", onset, 0.0, 1.0)
     if lim is None:
@@ -339,12 +338,28 @@ def largest_push(gait: Gait, direction: np.ndarray, duration: float, onset: floa
     state = np.array([com - Q[4:6], vel])
     elapsed = max(t_now - gait.t_ds, 0.0)
     hi = 10.0 * gait.model.weight if high is None else check_range("high", high, 0.0, None)
-    lo = 0.0
 
     def ok(f: float) -> bool:
         return capturable(lim, state, 1, t_now, elapsed, (f * u, t_now, t_now + duration),
                           rear=Q[0:2] - Q[4:6])
 
+    return largest_impulse(ok, hi, duration, tol)
+
+
+def unit_direction(direction: np.ndarray) -> np.ndarray:
+    """``direction`` (2,) checked (finite, not zero) and scaled to length 1."""
+    u = check_array("direction", direction, shape=(2,))
+    if not np.linalg.norm(u) > 0:
+        check_range("|direction|", 0.0, 0.0, None, open_low=True)
+    return u / np.linalg.norm(u)
+
+
+def largest_impulse(ok: Callable[[float], bool], high: float, duration: float,
+                    tol: float) -> float:
+    """The largest push impulse [N s] ``f duration`` with ``ok(f)`` for a force ``f`` [N]
+    in ``[0, high]``, by bisection on the force to ``tol`` of the answer (``ok`` taken to
+    be monotone: true up to a force, false beyond); 0 if ``ok(0)`` fails."""
+    lo, hi = 0.0, high
     if not ok(lo):
         return 0.0
     if ok(hi):

@@ -43,7 +43,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
 
-from threelp.capturability import capture_regions, landing_offset, limits
+from threelp.capturability import (
+    capture_regions,
+    landing_offset,
+    largest_impulse,
+    limits,
+    unit_direction,
+)
 from threelp.errors import check_array, check_int, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 from threelp.swing_knot import HIP, knot_times
@@ -282,19 +288,10 @@ def largest_push_3lp(ctrl: TimeProjection, direction: np.ndarray, duration: floa
     """The largest push impulse [N s] along ``direction`` from which ``recoverable`` finds a
     plan (bisection on the force to ``tol`` of the answer; ``high`` [N] the largest force
     tried, default 3 x weight)."""
-    u = check_array("direction", direction, shape=(2,))
-    if not np.linalg.norm(u) > 0:
-        check_range("|direction|", 0.0, 0.0, None, open_low=True)
-    u = u / np.linalg.norm(u)
-    lo, hi = 0.0, 3.0 * ctrl.gait.model.weight if high is None else high
+    u = unit_direction(direction)
+    hi = 3.0 * ctrl.gait.model.weight if high is None else high
+
     def ok(f: float) -> bool:
         return recoverable(ctrl, f * u, duration, onset, strides, hip_limit)
 
-    if not ok(lo):
-        return 0.0
-    if ok(hi):
-        return hi * duration
-    while hi - lo > tol * max(lo, 1.0):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo * duration
+    return largest_impulse(ok, hi, duration, tol)
