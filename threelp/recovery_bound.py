@@ -52,7 +52,7 @@ from threelp.capturability import (
 )
 from threelp.errors import check_array, check_int, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
-from threelp.swing_knot import HIP, knot_times
+from threelp.swing_knot import HIP, Knot, knot_times
 from threelp.symmetry import T
 
 if TYPE_CHECKING:
@@ -89,10 +89,10 @@ def _inputs(nv: int, k: int, knot: float, tau: float, after: bool) -> np.ndarray
     knot on the hip's constant and ramp carry ``-(s_k / tau) W`` and ``W``."""
     D = np.zeros((8, nv + 1))
     D[:, NV * k:NV * k + 8] = np.eye(8)
-    if after:
+    if after:  # the knot's continuation of the torque, per unit W (Knot.after is linear)
         w = NV * k + 8
-        D[HIP[0], w:w + 2] -= (knot / tau) * np.eye(2)
-        D[HIP[1], w:w + 2] += np.eye(2)
+        for c in range(2):
+            D[:, w + c] = Knot(knot, np.eye(2)[c]).after(np.zeros(8), tau)
     return D
 
 
