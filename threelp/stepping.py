@@ -74,6 +74,7 @@ LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized object
 VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
 CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
+LAST_REACH = None
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
@@ -313,8 +314,15 @@ class StepPlanner(StepLimits):
             b1 = np.concatenate([(target - a) @ V.T,
                                  np.broadcast_to(rw * anchor[free], (n, nz))], axis=1)
         G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing, start)
-        ahead = qc @ AHEAD  # (n, k): swing foot ahead of the stance foot
-        ahead_z = AHEAD @ qz  # (n, k, nz)
+        return self._minimize(A1, b1, G, h, wt, side, qc @ AHEAD, AHEAD @ qz, a0 is not None)
+
+    def _minimize(self, A1: np.ndarray, b1: np.ndarray, G: np.ndarray, h: np.ndarray,
+                  wt: np.ndarray, side: np.ndarray, ahead: np.ndarray, ahead_z: np.ndarray,
+                  turning: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``min |A1 z - b1|^2 + rho sum w max(0, G z - h)^2`` per candidate by the
+        semismooth Newton passes on the active rows (module docstring); the no-crossing
+        rows ``side`` count only where the swing foot (``ahead`` (n, k) + ``ahead_z`` z
+        ahead of the stance foot) overlaps it.  ``(z (n, nz), J (n,), penalty (n,))``."""
         A1t = A1.transpose(0, 2, 1)
         H0 = 2.0 * (A1t @ A1)
         f0 = 2.0 * (A1t @ b1[..., None])
@@ -331,7 +339,6 @@ class StepPlanner(StepLimits):
             return np.sum(r * r, axis=1) + PENALTY * ((v * v) @ wt), en
 
         J, enabled = merit(z)
-        turning = a0 is not None
         active = None
         for _ in range(QP_PASSES):
             new = ((G @ z)[..., 0] > h) & enabled
