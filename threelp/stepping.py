@@ -4,16 +4,9 @@ After a disturbance the current single support may end earlier or later than the
 ``t_ss``, and the swing foot lands elsewhere: the planner picks the landing time ``tau`` and
 the inputs from now on by one small optimization per candidate ``tau``.
 
-Flows for another single-support duration stay closed form: in single support time enters
-the equations only through the ramp ``(s / tau) V`` (``threelp.model``), so the flow of a
-stride with ``tau`` is the flow of the unit stride (``t_ss = 1``) applied to ``R`` with
-``V / tau``:
-
-    Phi_tau(s; s0) y = Phi_1(s; s0) S_tau y,    S_tau = diag(1, .., 1 / tau (the V entries), .., 1)
-
-(``tests/threelp/test_stepping.py`` checks it against the flows built for ``tau``).  Double
-support does not depend on ``tau``.  All candidates and their constraint samples are one
-batch of basis evaluations (``flow.basis_batch``).
+Flows for another single-support duration stay closed form (``threelp.landing_maps``: the
+unit stride's flow with the ramps over ``tau``); all candidates and their constraint
+samples are one batch of basis evaluations.
 
 For each candidate ``tau`` (a grid over ``[max(MIN_SWING, 0.5 t_ss, s + MIN_REMAINING),
 1.5 t_ss]``, the current plan and the nominal ``t_ss``), with the inputs ``u`` affine in
@@ -39,24 +32,33 @@ clear of the stance foot), which the convex QP cannot choose by itself; so captu
 stepping solves every landing time three times: free, landing at least a foot length
 ahead of the stance foot, and at least a foot length behind it (a crossover in front
 or behind, where the legs do not collide); a crossover is taken only when the best free
-landing meets a limit (penalty above ``CROSSOVER_PENALTY``).  All candidates are solved
-together: a batched semismooth Newton iteration on the active constraints (each pass one
-small linear solve per candidate, ``QP_PASSES`` at most: fewer left the active sets
-unsettled, and the plan, the feet and the ground forces jumped from frame to frame under
-a push).  The least cost wins, but the landing time planned so far stays unless another
-is better by ``HOLD``.
+landing meets a limit (penalty above ``CROSSOVER_PENALTY``).  The one-landing cost ranks
+a crossover behind the stance foot below a step beside it (its capture point ends far
+ahead of the landing), also when after the step beside no step can catch the push
+sideways; so under a push toward the stance foot, when the best free landing leaves the
+capture point more than ``COMMIT_CAPTURE`` beyond the pendulum's side-step capture region
+and the swing foot is already ``COMMIT_CLEAR`` foot lengths before or behind the stance
+foot, the plan commits to the crossover on that side, that far clear, for the rest of
+the stride (``StepPlanner._commit``; measured, issue 14: pushed with 30 % of the weight
+for 0.2 s at the stride start, the side-step fell, the crossover behind catches it).
+
+All candidates are solved together: a batched semismooth Newton iteration on the active
+constraints (each pass one small linear solve per candidate, ``QP_PASSES`` at most: fewer
+left the active sets unsettled, and the plan, the feet and the ground forces jumped from
+frame to frame under a push). The least cost wins, but the landing time planned so far
+stays unless another is better by ``HOLD``.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
-from threelp.flow import _extend, basis_batch, stride_flow
+from threelp.landing_maps import LandingMaps
 from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, SIDE, StepLimits
-from threelp.swing_knot import Knot, Plan, knot_columns, knot_times
+from threelp.swing_knot import Knot, Plan, knot_times
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
@@ -75,10 +77,29 @@ VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, 
 CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
 LAST_REACH = None
+COMMIT_CAPTURE = 0.4  # [m] the best free landing's capture point this far out: cross over
+COMMIT_CLEAR = 1.6  # x foot length: a committed crossover lands this far clear
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
-class StepPlanner(StepLimits):
+class _Candidates(NamedTuple):
+    """The solved candidates of one plan: landing times, knots (``None``: no knot),
+    crossover variants (``None``: none), ``u = u0 + Uz z``, cost and penalty, and the
+    landing state's affine form ``qL + QuL u``."""
+
+    taus: np.ndarray
+    knots: np.ndarray | None
+    crossing: np.ndarray | None
+    u0: np.ndarray
+    Uz: np.ndarray
+    z: np.ndarray
+    J: np.ndarray
+    pen: np.ndarray
+    qL: np.ndarray
+    QuL: np.ndarray
+
+
+class StepPlanner(StepLimits, LandingMaps):
     """The landing-time and input search of one ``TimeProjection`` (right-stance frame)."""
 
     def __init__(self, ctrl: TimeProjection, next_error: np.ndarray) -> None:
@@ -91,80 +112,12 @@ class StepPlanner(StepLimits):
         self.layouts = {hip: ctrl._layout(hip) for hip in (True, False)}
         self.layouts["knot"] = ctrl._layout(True, knot=True)
         self.t_ds, self.t_ss = g.t_ds, g.t_ss
-        unit = stride_flow(m, g.t_ds, 1.0).ss
-        self.lam = np.asarray(unit.lam, dtype=float)
-        nb = unit.M.shape[0]
-        self.M = unit.M.reshape(nb, 312)
-        self.N = unit.N.reshape(nb, 312)
-        self.ds = ctrl.flow.ds
+        self._init_maps(m, ctrl.flow.ds)
         self.end = g.state(g.t_stride)
         self.L = next_error  # (6, 12): stride-end state -> next stride-start error E
         self.window = timing_window(m.body.h1, m.gravity, g.t_ss)
         self.r_min = MIN_REMAINING * g.t_ss
         self._init_limits(g)
-
-    def maps(self, t: float, taus: np.ndarray, samples: int) -> np.ndarray:
-        """``Phi`` (n, k, 12, 26) from stride time ``t`` to ``k`` samples evenly spaced up to
-        the landing at single-support time ``tau`` for each candidate."""
-        s0 = max(t - self.t_ds, 0.0)
-        frac = np.arange(1, samples + 1) / samples
-        sig = ((taus - s0)[:, None] * frac[None, :]).ravel()  # (n k,) time in single support
-        Phi = self._from(t, sig, np.repeat(taus, samples))
-        return Phi.reshape(len(taus), samples, 12, 26)
-
-    def knot_maps(self, t: float, taus: np.ndarray, samples: int, knots: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
-        """``(Phi (n, k, 12, 26), Pw (n, k, 12, 2))``: ``maps`` with the swing hip's knot
-        at single-support time ``knots`` (n,) [s] (``nan``: none) and the samples'
-        sensitivity to its ramp ``W`` (``threelp.swing_knot``): after the knot,
-        ``Phi(s; t) = Phi(s; s_k) [Phi(s_k; t); 0 I]``."""
-        Phi = self.maps(t, taus, samples)
-        Pw = np.zeros((*Phi.shape[:3], 2))
-        s0 = max(t - self.t_ds, 0.0)
-        el = (taus - s0)[:, None] * (np.arange(1, samples + 1) / samples)[None, :]
-        ek = knots - s0  # time in single support to the knot
-        after = el > ek[:, None]  # (nan: never)
-        if not after.any():
-            return Phi, Pw
-        i, j = np.nonzero(after)
-        rows = np.flatnonzero(after.any(axis=1))
-        K = np.zeros((len(taus), 12, 26))
-        K[rows] = self._from(t, ek[rows], taus[rows])  # to the knot
-        A = self._ss(knots[i], el[i, j] - ek[i], taus[i])  # from the knot on
-        out = A[:, :, :12] @ K[i]
-        out[:, :, 12:] += A[:, :, 12:]
-        Phi[i, j] = out
-        Pw[i, j] = knot_columns(A, knots[i], taus[i])
-        return Phi, Pw
-
-    def segment(self, a: float, b: float, tau: float) -> np.ndarray:
-        """``Phi`` (12, 26) of a stride from stride time ``a`` to ``b`` [s] (``0 <= a <= b
-        <= t_ds + tau``) when its single support lasts ``tau`` [s]."""
-        if self.ds is not None and b <= self.t_ds:
-            return self.ds.map(b - a, a)
-        sig = b - self.t_ds - max(a - self.t_ds, 0.0)
-        return self._from(a, np.array([sig]), np.array([tau]))[0]
-
-    def _from(self, t: float, sig: np.ndarray, taus: np.ndarray) -> np.ndarray:
-        """``Phi`` (m, 12, 26) from stride time ``t`` over ``sig`` (m,) [s] of single
-        support (through the rest of double support first), the ramps over ``taus``."""
-        if t < self.t_ds and self.ds is not None:
-            Psi = _extend(self.ds.map(self.t_ds - t, t))
-            return self._ss(0.0, sig, taus) @ Psi
-        return self._ss(t - self.t_ds, sig, taus)
-
-    def _ss(self, s0: float | np.ndarray, sig: np.ndarray, taus: np.ndarray) -> np.ndarray:
-        """``Phi_1(s0 + sig; s0) S_tau`` (m, 12, 26) of the unit stride (module docstring)."""
-        f = basis_batch(np.broadcast_to(self.lam, (sig.size, self.lam.size)), sig)
-        F = np.concatenate([f.reshape(sig.size, -1), np.ones((sig.size, 1))], axis=1)
-        Phi = F @ self.M
-        if np.ndim(s0):
-            Phi += s0[:, None] * (F @ self.N)
-        elif s0 != 0.0:
-            Phi += s0 * (F @ self.N)
-        Phi = Phi.reshape(sig.size, 12, 26)
-        Phi[:, :, 16:20] /= taus[:, None, None]  # S_tau: ramps over tau
-        return Phi
 
     def plan(self, Q: np.ndarray, t: float, tau: float, current: np.ndarray,
              target: np.ndarray, anchor: np.ndarray, search: bool,
@@ -179,7 +132,8 @@ class StepPlanner(StepLimits):
         ``anchor`` the inputs to stay near (``u_tp``); ``search`` tries other landing times.
         ``turn`` [rad]: the next frame's yaw at the landing; ``landing`` (12): the reference
         orbit's landing state in this frame (the turning orbit's; ``None``: the gait's),
-        whose capture offset capture stepping aims at."""
+        whose capture offset capture stepping aims at; ``cross``: the crossover planned so
+        far (``Plan.cross``; a committed one, ``|cross| > 1``, stays for the stride)."""
         s0 = max(t - self.t_ds, 0.0)
         late = tau - s0 < self.r_min or s0 > 0.9 * tau
         if late or not search:
@@ -193,16 +147,35 @@ class StepPlanner(StepLimits):
         # line-searched passes stop early, and with the knot more swings were left across
         # the stance foot, measured 10 of 72 pushed turns within a foot width against 6)
         knot = search and not late and turn == 0.0
+        signs = None
+        if search and not late:  # each landing time also as a crossover clear of the foot
+            walk = float(np.sign(self.end @ AHEAD)) or 1.0
+            signs = [cross] if abs(cross) > 1.0 else [0.0] + [walk * v for v in VARIANTS]
+        rows = self._landing_rows(turn, landing)
+        args = (Q, t, s0, late, search, knot, current, target, anchor, force, rows)
+        c = self._candidates(taus, signs, *args)
+        if knot and signs is not None and len(signs) > 1:
+            side = self._commit(c, Q, force)
+            if side != 0.0:  # too far for a side-step: the crossover it must be
+                c = self._candidates(taus, [side], *args)
+        return self._select(c, tau, cross, current)
+
+    def _candidates(self, taus: np.ndarray, signs: list[float] | None, Q: np.ndarray,
+                    t: float, s0: float, late: bool, search: bool, knot: bool,
+                    current: np.ndarray,
+                    target: np.ndarray, anchor: np.ndarray, force: np.ndarray | None,
+                    rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]
+                    ) -> _Candidates:
+        """Every landing time ``taus`` as each crossover variant of ``signs`` (``None``:
+        none), solved."""
         if knot:
             knots = knot_times(s0, taus, self.r_min)
             Phi, Pw = self.knot_maps(t, taus, SAMPLES, knots)
         else:
             Phi = self.maps(t, taus, SAMPLES)
         crossing = None
-        if search and not late:  # each landing time also as a crossover clear of the foot
+        if signs is not None:
             n = len(taus)
-            walk = float(np.sign(self.end @ AHEAD)) or 1.0
-            signs = [0.0] + [walk * v for v in VARIANTS]
             taus, Phi = np.tile(taus, len(signs)), np.concatenate([Phi] * len(signs))
             if knot:
                 knots, Pw = np.tile(knots, len(signs)), np.concatenate([Pw] * len(signs))
@@ -217,32 +190,64 @@ class StepPlanner(StepLimits):
             anchor = np.concatenate([anchor, np.zeros(2)])
         free, S, rw, lo_z, hi_z = self.layouts["knot" if knot else not late]
         u0, Uz, ok = self._inputs(q0[:, -1], Qu[:, -1], free, S, late, current)
-        rows = self._landing_rows(turn, landing)
         z, J, pen = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target, anchor,
                                 force, search, rows, crossing,
                                 float(SIDE @ Q) if knot else None)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
-        if crossing is not None:  # a crossover only where the free landing meets a limit
+        return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen,
+                           q0[:, -1], Qu[:, -1])
+
+    def _commit(self, c: _Candidates, Q: np.ndarray, force: np.ndarray | None) -> float:
+        """The crossover the landing must take (``+-COMMIT_CLEAR``: the sign along ``x``
+        ahead of the stance foot), or 0.
+
+        The one-landing objective ranks a side-step (a foot width beside the stance foot)
+        above a crossover behind it, whose landing leaves the capture point far ahead, even
+        when after the side-step no step can catch the push sideways (issue 14: pushed
+        toward the stance foot early in the stride, the walker side-stepped and the next
+        step came too late).  So under a push toward the stance foot (mainly sideways),
+        when the best side-step leaves the capture point more than ``COMMIT_CAPTURE`` [m]
+        beyond the pendulum's side-step capture region and the swing foot is already
+        ``COMMIT_CLEAR`` foot lengths before or behind the stance foot, the landing
+        crosses over on that side, that far clear (where the legs pass without
+        colliding), for the rest of the stride."""
+        ahead = float(AHEAD @ Q)
+        if abs(ahead) < COMMIT_CLEAR * self.clear:
+            return 0.0
+        if force is None or not (force[1] < 0.0 and -force[1] >= abs(force[0])):
+            return 0.0
+        free = np.flatnonzero(c.crossing == 0.0)
+        i = int(free[np.argmin(c.J[free])])
+        L = c.qL[i] + c.QuL[i] @ (c.u0[i] + c.Uz[i] @ c.z[i])
+        beyond = float(np.max(self.Cc[2:4] @ L - self.bc[2:4])) * self.h1
+        return float(np.sign(ahead)) * COMMIT_CLEAR if beyond > COMMIT_CAPTURE else 0.0
+
+    def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray
+                ) -> tuple[Plan, float, float]:
+        """The least-cost candidate: a crossover only where the free landing meets a
+        limit, and the landing planned so far unless another is better by ``HOLD``."""
+        J, crossing = c.J, c.crossing
+        if crossing is not None and (crossing == 0.0).any():
             free_best = np.flatnonzero(crossing == 0.0)[np.argmin(J[crossing == 0.0])]
-            if pen[free_best] <= CROSSOVER_PENALTY:
+            if c.pen[free_best] <= CROSSOVER_PENALTY:
                 J = np.where(crossing == 0.0, J, np.inf)
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts
             return Plan(np.asarray(current, dtype=float).copy(), tau), np.inf, np.inf
         i = int(np.argmin(J))
         # the landing planned so far stays unless another is better by HOLD (a plan that
         # flips between near-equal landings from frame to frame jerks the feet and forces)
-        held = taus == tau if crossing is None else (taus == tau) & (crossing == cross)
+        held = c.taus == tau if crossing is None else (c.taus == tau) & (crossing == cross)
         same = np.flatnonzero(held & np.isfinite(J))
         if same.size:
             k = int(same[np.argmin(J[same])])
             if J[k] <= J[i] * (1.0 + HOLD):
                 i = k
-        u = u0[i] + Uz[i] @ z[i]
-        bend = Knot(float(knots[i]), u[8:10]) if knot and np.isfinite(knots[i]) else None
+        u = c.u0[i] + c.Uz[i] @ c.z[i]
+        bend = Knot(float(c.knots[i]), u[8:10]) if c.knots is not None and \
+            np.isfinite(c.knots[i]) else None
         side = 0.0 if crossing is None else float(crossing[i])
-        return Plan(u[:8], float(taus[i]), bend, side), float(J[i]), float(pen[i])
-
+        return Plan(u[:8], float(c.taus[i]), bend, side), float(J[i]), float(c.pen[i])
     def _landing_rows(self, turn: float, landing: np.ndarray | None
                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
         """``(L, L end, Cc, b_nom)``: the next stride-start error and the capture rows of
