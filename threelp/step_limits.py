@@ -21,8 +21,8 @@ Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the
   swing can cross only clear of the stance foot, so later crossovers are not counted
   on), shifted by ``a / w^2`` for a push ``a`` that goes on;
 - the stance CoP inside the foot (the walker also clips it exactly);
-- for a crossover variant ``c`` (``threelp.stepping``), the landing at least ``|c|`` foot
-  lengths ahead of (``c > 0``) or behind the stance foot.
+- for a crossover variant, the landing at least a foot length ahead of (or behind) the
+  stance foot.
 
 The weights rank them: what the walker calls a fall (steps, pelvis, reach, the feet
 colliding) weighs 100, the CoP box 10, the capture region 0.1 (it yields first: missing
@@ -168,11 +168,9 @@ class StepLimits:
                                           (n, 2 * fin.size)))
             weights.append(BOX_WEIGHT)
         if crossing is not None:  # variants land clear ahead (+1) / behind (-1) of the foot
-            need = np.where(crossing != 0.0, np.abs(crossing) * self.clear + FEET_MARGIN,
-                            -UNBOUNDED)
-            sign = np.sign(crossing)
-            rows.append(-sign[:, None, None] * (AHEAD @ qz[:, -1])[:, None] / self.h1)
-            bounds.append(((sign * (qc[:, -1] @ AHEAD) - need) / self.h1)[:, None])
+            need = np.where(crossing != 0.0, self.clear + FEET_MARGIN, -UNBOUNDED)
+            rows.append(-crossing[:, None, None] * (AHEAD @ qz[:, -1])[:, None] / self.h1)
+            bounds.append(((crossing * (qc[:, -1] @ AHEAD) - need) / self.h1)[:, None])
             weights.append(FEET_WEIGHT)
         if start is not None:  # the bent swing's path near the chord from start to landing
             f = (np.arange(1, k) / k)[None, :, None]

@@ -32,15 +32,7 @@ clear of the stance foot), which the convex QP cannot choose by itself; so captu
 stepping solves every landing time three times: free, landing at least a foot length
 ahead of the stance foot, and at least a foot length behind it (a crossover in front
 or behind, where the legs do not collide); a crossover is taken only when the best free
-landing meets a limit (penalty above ``CROSSOVER_PENALTY``).  The one-landing cost ranks
-a crossover behind the stance foot below a step beside it (its capture point ends far
-ahead of the landing), also when after the step beside no step can catch the push
-sideways; so under a push toward the stance foot, when the best free landing leaves the
-capture point more than ``COMMIT_CAPTURE`` beyond the pendulum's side-step capture region
-and the swing foot is already ``COMMIT_CLEAR`` foot lengths before or behind the stance
-foot, the plan commits to the crossover on that side, that far clear, for the rest of
-the stride (``StepPlanner._commit``; measured, issue 14: pushed with 30 % of the weight
-for 0.2 s at the stride start, the side-step fell, the crossover behind catches it).
+landing meets a limit (penalty above ``CROSSOVER_PENALTY``).
 
 All candidates are solved together: a batched semismooth Newton iteration on the active
 constraints (each pass one small linear solve per candidate, ``QP_PASSES`` at most: fewer
@@ -77,8 +69,6 @@ VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, 
 CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
 LAST_REACH = None
-COMMIT_CAPTURE = 0.4  # [m] the best free landing's capture point this far out: cross over
-COMMIT_CLEAR = 1.6  # x foot length: a committed crossover lands this far clear
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
@@ -133,7 +123,7 @@ class StepPlanner(StepLimits, LandingMaps):
         ``turn`` [rad]: the next frame's yaw at the landing; ``landing`` (12): the reference
         orbit's landing state in this frame (the turning orbit's; ``None``: the gait's),
         whose capture offset capture stepping aims at; ``cross``: the crossover planned so
-        far (``Plan.cross``; a committed one, ``|cross| > 1``, stays for the stride)."""
+        far (``Plan.cross``)."""
         s0 = max(t - self.t_ds, 0.0)
         late = tau - s0 < self.r_min or s0 > 0.9 * tau
         if late or not search:
@@ -150,15 +140,10 @@ class StepPlanner(StepLimits, LandingMaps):
         signs = None
         if search and not late:  # each landing time also as a crossover clear of the foot
             walk = float(np.sign(self.end @ AHEAD)) or 1.0
-            signs = [cross] if abs(cross) > 1.0 else [0.0] + [walk * v for v in VARIANTS]
+            signs = [0.0] + [walk * v for v in VARIANTS]
         rows = self._landing_rows(turn, landing)
         args = (Q, t, s0, late, search, knot, current, target, anchor, force, rows)
-        c = self._candidates(taus, signs, *args)
-        if knot and signs is not None and len(signs) > 1:
-            side = self._commit(c, Q, force)
-            if side != 0.0:  # too far for a side-step: the crossover it must be
-                c = self._candidates(taus, [side], *args)
-        return self._select(c, tau, cross, current)
+        return self._select(self._candidates(taus, signs, *args), tau, cross, current)
 
     def _candidates(self, taus: np.ndarray, signs: list[float] | None, Q: np.ndarray,
                     t: float, s0: float, late: bool, search: bool, knot: bool,
@@ -198,37 +183,12 @@ class StepPlanner(StepLimits, LandingMaps):
         return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen,
                            q0[:, -1], Qu[:, -1])
 
-    def _commit(self, c: _Candidates, Q: np.ndarray, force: np.ndarray | None) -> float:
-        """The crossover the landing must take (``+-COMMIT_CLEAR``: the sign along ``x``
-        ahead of the stance foot), or 0.
-
-        The one-landing objective ranks a side-step (a foot width beside the stance foot)
-        above a crossover behind it, whose landing leaves the capture point far ahead, even
-        when after the side-step no step can catch the push sideways (issue 14: pushed
-        toward the stance foot early in the stride, the walker side-stepped and the next
-        step came too late).  So under a push toward the stance foot (mainly sideways),
-        when the best side-step leaves the capture point more than ``COMMIT_CAPTURE`` [m]
-        beyond the pendulum's side-step capture region and the swing foot is already
-        ``COMMIT_CLEAR`` foot lengths before or behind the stance foot, the landing
-        crosses over on that side, that far clear (where the legs pass without
-        colliding), for the rest of the stride."""
-        ahead = float(AHEAD @ Q)
-        if abs(ahead) < COMMIT_CLEAR * self.clear:
-            return 0.0
-        if force is None or not (force[1] < 0.0 and -force[1] >= abs(force[0])):
-            return 0.0
-        free = np.flatnonzero(c.crossing == 0.0)
-        i = int(free[np.argmin(c.J[free])])
-        L = c.qL[i] + c.QuL[i] @ (c.u0[i] + c.Uz[i] @ c.z[i])
-        beyond = float(np.max(self.Cc[2:4] @ L - self.bc[2:4])) * self.h1
-        return float(np.sign(ahead)) * COMMIT_CLEAR if beyond > COMMIT_CAPTURE else 0.0
-
     def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray
                 ) -> tuple[Plan, float, float]:
         """The least-cost candidate: a crossover only where the free landing meets a
         limit, and the landing planned so far unless another is better by ``HOLD``."""
         J, crossing = c.J, c.crossing
-        if crossing is not None and (crossing == 0.0).any():
+        if crossing is not None:
             free_best = np.flatnonzero(crossing == 0.0)[np.argmin(J[crossing == 0.0])]
             if c.pen[free_best] <= CROSSOVER_PENALTY:
                 J = np.where(crossing == 0.0, J, np.inf)

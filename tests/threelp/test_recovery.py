@@ -16,13 +16,16 @@ from threelp import GaitParameters
 from threelp.capturability import FOOT_WIDTH
 
 WEIGHT = GaitParameters().model().weight
-KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing notes)
-    ("30% x 0.2 s", "right", 0.3): "pushed toward the stance foot a third into the stride: "
-    "the swing foot is passing the stance foot when the push is felt, too close for the "
-    "crossover behind (threelp.stepping commits to it only from 1.6 foot lengths behind) "
-    "and the step beside it leaves the pelvis out beside the next stance foot (0.63 m, "
-    "the limit 0.62 m); the 3LP's own bound (threelp.recovery_bound) reaches it only with "
-    "plans at its limits",
+_SIDE = ("pushed toward the stance foot at the stride start: the swing hip's knot "
+         "(threelp.swing_knot) lets the swing go around the stance foot, but the planner "
+         "looks one landing ahead and counts the steps after it as side-steps, so it takes "
+         "the quickest side-step and the next step comes too late (pelvis out beside the "
+         "stance foot)")
+KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing note)
+    ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
+    "without a crossover (61 N s with one)",
+    ("30% x 0.2 s", "right", 0.3): _SIDE + "; caught only by swinging the foot 0.75 m out "
+    "beside the pelvis, beyond the swing's lateral reach (the step width limit, 0.7 h1)",
 }
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))

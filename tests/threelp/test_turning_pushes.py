@@ -10,12 +10,11 @@ A push against the turn makes the landing being walked turn less (``threelp.stee
 a frame that yaws away from the push would turn the walk's own momentum toward it.
 
 Known shortfall (strict xfails, each measured): 4 of the 72 pushes fall, all pushes toward
-the stance foot (``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the turning
-plans do not bend the swing hip yet (``threelp.stepping``; on a straight line the knot and
-the committed crossover behind catch all 4), so a crossover cannot go around the stance
-foot. Of the 68 caught, 6 pass the swing foot closer than a foot width beside the stance
-foot, 2 of them through it, after a crossover landing (``PASSES``; the straight walk:
-none).
+the stance foot (``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the
+turning plans do not bend the swing hip yet (``threelp.stepping``; on a straight line the
+knot catches 2 of these 4), so a crossover cannot go around the stance foot.  Of the 68
+caught, 6 pass the swing foot closer than a foot width beside the stance foot, 2 of them
+through it, after a crossover landing (``PASSES``; the straight walk: none).
 """
 
 from __future__ import annotations
