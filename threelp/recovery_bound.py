@@ -30,8 +30,15 @@ program (``scipy.optimize.milp``):
 The push acts on the pelvis in the world frame (mirrored into each stride's right-stance
 frame) from the onset for its duration, across landings if it lasts that long.  The
 bound is an upper bound on what the walker can do with its inputs (the walker re-plans
-and does not know the push in advance) and a lower bound on what the 3LP with richer
-inputs could do.
+and does not know the push in advance).  It is not a recipe: its limits hold at the
+samples only, its plans are feasibility answers on the edges of the limits, and its end
+condition is the pendulum's.  Walked exactly by the walker from the end of a push (41 N s
+toward the stance foot at the stride start, a plan found at 0.2 s), the plan's strides
+left the swing foot out of the leg's reach between samples (0.93 m from the hip against
+0.89 m), or, re-planned at the next stride start, no two-stride plan was left; with the
+limits 3 % inside and the feet a tenth of a foot length clearer the bound barely moves
+(47.4 against 48.2 N s).  So where it exceeds the walker it says what the inputs cannot
+rule out, not that the 3LP can recover.
 """
 
 from __future__ import annotations
