@@ -1,9 +1,10 @@
 """Push recovery acceptance (issue 14): the pushes a person catches, from the default walk
 (70 kg, 1.7 m, 1 m/s, 1.7 steps/s) in four directions at three onsets (0, 30, 60 % of a
-step).  The walker walks on for 12 strides: no fall, and back on its gait (stride-start
-error under 1 mm / 1 mm/s).  The benchmark (``python -m tests.benchmarks walker``) prints
-the full scan with the largest impulses and their ratios to the capturability bound
-and to the 3LP's own bound (``threelp.recovery_bound``)."""
+step). The walker walks on for 12 strides: no fall, and back on its gait (stride-start
+error under 1 mm / 1 mm/s), at the push's force and 2 % either side of it (a catch that
+holds only at one force is luck: ``SCALES``). The benchmark (``python -m tests.benchmarks
+walker``) prints the full scan with the largest impulses and their ratios to the
+capturability bound and to the 3LP's own bound (``threelp.recovery_bound``)."""
 
 from __future__ import annotations
 
@@ -21,12 +22,20 @@ _SIDE = ("pushed toward the stance foot at the stride start: the swing hip's kno
          "looks one landing ahead and counts the steps after it as side-steps, so it takes "
          "the quickest side-step and the next step comes too late (pelvis out beside the "
          "stance foot)")
-KNOWN = {  # (push, direction, onset): why it falls (measured, issue 14 closing note)
+FALLS = {  # (push, direction, onset): why it falls at its force (measured, issue 14 notes)
     ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
     "without a crossover (61 N s with one)",
     ("30% x 0.2 s", "right", 0.3): _SIDE + "; caught only by swinging the foot 0.75 m out "
     "beside the pelvis, beyond the swing's lateral reach (the step width limit, 0.7 h1)",
 }
+KNOWN = FALLS | {  # and the catches that do not hold 2 % either side of the force
+    ("15% x 0.5 s", "right", 0.0): "caught at 103 N but not at 0.9, 0.95, 0.98, 0.99, "
+    "1.01, 1.02 or 1.05 times that: " + _SIDE,
+    ("30% x 0.2 s", "left", 0.3): "caught at 0.95-1.05 x, but at 0.95, 1.01 and 1.02 x the "
+    "swing passes 84-88 mm beside the stance foot (130 mm at 0.98-1.0 x): the plan's "
+    "crossing rows hold at its samples only",
+}
+SCALES = (0.98, 1.0, 1.02)  # the pushes' forces tried, x their nominal force
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))
          if (name, d, o) in KNOWN else (name, d, o)
@@ -43,10 +52,11 @@ def test_the_pushes_a_person_catches(push: str, direction: str, onset: float) ->
         if gap is not None:
             passes.append(gap)
 
-    fall, w = push_trial(direction, onset, share * WEIGHT, duration, strides=12,
-                         watch=watch)
-    assert fall is None, fall
-    assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
+    for scale in SCALES:
+        fall, w = push_trial(direction, onset, scale * share * WEIGHT, duration, strides=12,
+                             watch=watch)
+        assert fall is None, (scale, fall)
+        assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
     # the swing foot never passes through the stance foot: a foot width beside it where
     # they overlap (the planner's margin 5 mm; measured at 60 Hz, worst 98.4 mm)
     width = FOOT_WIDTH * w.model.body.foot_length

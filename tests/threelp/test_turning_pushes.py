@@ -23,7 +23,8 @@ import numpy as np
 import pytest
 
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, swing_pass
-from tests.threelp.test_recovery import KNOWN, PUSHES, WEIGHT
+from tests.threelp.test_recovery import FALLS as STRAIGHT_FALLS
+from tests.threelp.test_recovery import PUSHES, WEIGHT
 from threelp.capturability import FOOT_WIDTH
 from threelp.steering import TURN_CHANGE
 from threelp.walker import GaitParameters, Walker
@@ -90,9 +91,9 @@ def test_a_push_during_a_turn_is_recovered(sign: int, push: str, direction: str,
 
 def test_every_turning_fall_is_a_push_toward_the_stance_foot() -> None:
     """The turning falls (``FALLS``, each a strict xfail) are pushes toward the stance foot
-    (pushed right on the right foot), as the straight walk's (``test_recovery.KNOWN``)."""
+    (pushed right on the right foot), as the straight walk's (``test_recovery.FALLS``)."""
     assert {d for (_, _, d, _) in FALLS} == {"right"}
-    assert {d for (_, d, _) in KNOWN} == {"right"}
+    assert {d for (_, d, _) in STRAIGHT_FALLS} == {"right"}
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])

@@ -1,0 +1,44 @@
+"""The figure while the walker catches a push (issue 14's acceptance pushes that it
+catches at their force, ``test_recovery.FALLS`` aside; 70 kg, 1.7 m, 1 m/s): its pelvis
+stays above 70 % of the hip height.
+
+A person catching these pushes lowers the pelvis a few centimetres.  The figure cannot go
+lower than its legs allow: where the 3LP puts a foot about a leg length from the pelvis
+(its fall limits allow 1 h1, a horizontal leg), no knee angle reaches it and the pelvis
+sinks toward the floor of ``character.support.hold_height`` (its closest approach).  The
+one acceptance push that does this is a strict xfail (measured: 0.43 m, the swing foot
+0.86 m behind the pelvis; the walker's planner lets the swing foot go 0.87 m from the
+pelvis, ``threelp.step_limits``).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from character.human import human_pose
+from tests.threelp.push_trials import DIRECTIONS, ONSETS, push_trial
+from tests.threelp.test_recovery import FALLS, PUSHES, WEIGHT
+from threelp import GaitParameters
+
+LOWEST = 0.7  # x h1: the lowest pelvis the figure may show while catching a push
+CROUCH = {  # (push, direction, onset): measured
+    ("15% x 0.5 s", "right", 0.0): "two strides after the push the swing foot is whipped "
+    "0.86 m behind the pelvis (superhuman hip torque) and the pelvis sinks to 0.43 m",
+}
+CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=CROUCH[(name, d, o)]))
+         if (name, d, o) in CROUCH else (name, d, o)
+         for name in PUSHES for d in DIRECTIONS for o in ONSETS if (name, d, o) not in FALLS]
+
+
+@pytest.mark.parametrize("push, direction, onset", CASES)
+def test_the_pelvis_stays_up_while_the_walker_catches_a_push(push: str, direction: str,
+                                                             onset: float) -> None:
+    share, duration = PUSHES[push]
+    lowest = [float("inf")]
+
+    def watch(w) -> None:
+        lowest[0] = min(lowest[0], human_pose(w.snapshot()).joints["pelvis"][2])
+
+    fall, _ = push_trial(direction, onset, share * WEIGHT, duration, strides=8, watch=watch)
+    assert fall is None, fall
+    assert lowest[0] > LOWEST * GaitParameters().body.h1
