@@ -4,17 +4,21 @@ degrees a step at 1 m/s, the push in the walker's own frame, starting four strid
 the turn).  No fall, and back on the turning walk: the stride-start state of the pushed
 walker 12 strides on is an unpushed twin's to 1 mm in the stride frame (the turning orbit
 is a two-stride cycle, so both are compared at the same stride), and the swing foot never
-passes through the stance foot.
+passes through the stance foot; each at the push's force and 2 % either side of it
+(``test_recovery.SCALES``).
 
 A push against the turn makes the landing being walked turn less (``threelp.steering``):
 a frame that yaws away from the push would turn the walk's own momentum toward it.
 
-Known shortfall (strict xfails, each measured): 4 of the 72 pushes fall, all pushes toward
-the stance foot (``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the
-turning plans do not bend the swing hip yet (``threelp.stepping``; on a straight line the
-knot catches 2 of these 4), so a crossover cannot go around the stance foot.  Of the 68
-caught, 6 pass the swing foot closer than a foot width beside the stance foot, 2 of them
-through it, after a crossover landing (``PASSES``; the straight walk: none).
+Known shortfall (strict xfails, each measured): at their force 4 of the 72 pushes fall, all
+pushes toward the stance foot
+(``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the turning plans do not
+bend the swing hip yet (``threelp.stepping``; on a straight line the knot catches 2 of
+these 4), so a crossover cannot go around the stance foot. Of the 68 caught, 6 pass the
+swing foot closer than a foot width beside the stance foot, 2 of them through it, after a
+crossover landing (``PASSES``; the straight walk: none), and 5 more do not hold 2 % either
+side of their force (``ROBUST``: 3 fall, forward and sideways pushes among them, 2 pass the
+stance foot).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import pytest
 
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, swing_pass
 from tests.threelp.test_recovery import FALLS as STRAIGHT_FALLS
-from tests.threelp.test_recovery import PUSHES, WEIGHT
+from tests.threelp.test_recovery import PUSHES, SCALES, WEIGHT
 from threelp.capturability import FOOT_WIDTH
 from threelp.steering import TURN_CHANGE
 from threelp.walker import GaitParameters, Walker
@@ -47,7 +51,16 @@ PASSES = {  # caught, but the swing foot passes closer than a foot width (measur
     (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 44 mm beside it",
     (-1, "30% x 0.2 s", "right", 0.3): "brushes the stance foot, 82 mm beside it",
 }
-KNOWN_TURNING = FALLS | PASSES
+ROBUST = {  # caught at the push's force, but not 2 % either side (``test_recovery.SCALES``)
+    (1, "15% x 0.5 s", "right", 0.3): "at 0.98 x the swing passes 82 mm through the stance "
+    "foot after a crossover landing",
+    (1, "30% x 0.2 s", "right", 0.3): "falls at 1.02 x: " + _SIDE,
+    (-1, "15% x 0.5 s", "forward", 0.0): "falls at 1.02 x",
+    (-1, "15% x 0.5 s", "forward", 0.6): "at 1.02 x the swing brushes the stance foot, 82 mm "
+    "beside it",
+    (-1, "15% x 0.5 s", "left", 0.6): "falls at 0.98 x",
+}
+KNOWN_TURNING = FALLS | PASSES | ROBUST
 CASES = [pytest.param(sign, name, d, o, marks=pytest.mark.xfail(
     strict=True, reason=KNOWN_TURNING[(sign, name, d, o)]))
     if (sign, name, d, o) in KNOWN_TURNING else (sign, name, d, o)
@@ -75,17 +88,18 @@ def _turning(rate: float, onset: float, force: np.ndarray | None, duration: floa
 def test_a_push_during_a_turn_is_recovered(sign: int, push: str, direction: str,
                                            onset: float) -> None:
     share, duration = PUSHES[push]
-    force = share * WEIGHT * np.array(DIRECTIONS[direction])
-    passes: list[float] = []
-    w = _turning(sign * RATE, onset, force, duration, passes)
-    assert w.fall is None, w.fall
-    width = FOOT_WIDTH * w.model.body.foot_length  # the planner's margin is 5 mm
-    assert min(passes, default=np.inf) > width - 0.005
     twin = _turning(sign * RATE, onset, None, duration)
-    # the same stride of the two-stride cycle, back to the commanded turn (the heading may
-    # lag the twin's: a push against the turn made its landings turn less)
-    assert w.stride == twin.stride and w.turn == twin.turn
-    assert np.abs(w.errors[-1] - twin.errors[-1]).max() < 1e-3  # back on the turning walk
+    for scale in SCALES:
+        force = scale * share * WEIGHT * np.array(DIRECTIONS[direction])
+        passes: list[float] = []
+        w = _turning(sign * RATE, onset, force, duration, passes)
+        assert w.fall is None, (scale, w.fall)
+        width = FOOT_WIDTH * w.model.body.foot_length  # the planner's margin is 5 mm
+        assert min(passes, default=np.inf) > width - 0.005, scale
+        # the same stride of the two-stride cycle, back to the commanded turn (the heading
+        # may lag the twin's: a push against the turn made its landings turn less)
+        assert w.stride == twin.stride and w.turn == twin.turn
+        assert np.abs(w.errors[-1] - twin.errors[-1]).max() < 1e-3  # back on the turn
     assert np.abs(twin.errors[-1]).max() > 1e-2  # and that is not the straight walk
 
 
