@@ -8,7 +8,8 @@ lower than its legs allow: where the 3LP puts a foot about a leg length from the
 sinks toward the floor of ``character.support.hold_height`` (its closest approach).  The
 one acceptance push that does this is a strict xfail (measured: 0.43 m, the swing foot
 0.86 m behind the pelvis; the walker's planner lets the swing foot go 0.87 m from the
-pelvis, ``threelp.step_limits``).
+pelvis, ``threelp.step_limits``; stronger pushes that are caught do it more often: 7 of
+36 pushes of 0.2 s at 50-95 % of the largest the walker survives, measured).
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ from threelp import GaitParameters
 
 LOWEST = 0.7  # x h1: the lowest pelvis the figure may show while catching a push
 CROUCH = {  # (push, direction, onset): measured
-    ("15% x 0.5 s", "right", 0.0): "two strides after the push the swing foot is whipped "
-    "0.86 m behind the pelvis (superhuman hip torque) and the pelvis sinks to 0.43 m",
+    ("15% x 0.5 s", "right", 0.0): "in the stride after the pushed one the swing foot "
+    "swings 0.86 m behind the pelvis (0.65 m in 0.13 s) and the pelvis sinks to 0.43 m",
 }
 CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=CROUCH[(name, d, o)]))
          if (name, d, o) in CROUCH else (name, d, o)
