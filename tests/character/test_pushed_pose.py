@@ -2,8 +2,8 @@
 catches at their force, ``test_recovery.FALLS`` aside; 70 kg, 1.7 m, 1 m/s): its pelvis
 stays above 70 % of the hip height.
 
-A person catching these pushes lowers the pelvis a few centimetres.  The figure cannot go
-lower than its legs allow: where the 3LP puts a foot about a leg length from the pelvis
+A person catching these pushes lowers the pelvis a few centimetres.  The figure's legs
+reach only so far: where the 3LP puts a foot about a leg length from the pelvis
 (its fall limits allow 1 h1, a horizontal leg), no knee angle reaches it and the pelvis
 sinks toward the floor of ``character.support.hold_height`` (its closest approach).  The
 one acceptance push that does this is a strict xfail (measured: 0.43 m, the swing foot
