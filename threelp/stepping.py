@@ -68,14 +68,12 @@ LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized object
 VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
 CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
-LAST_REACH = None
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
 class _Candidates(NamedTuple):
     """The solved candidates of one plan: landing times, knots (``None``: no knot),
-    crossover variants (``None``: none), ``u = u0 + Uz z``, cost and penalty, and the
-    landing state's affine form ``qL + QuL u``."""
+    crossover variants (``None``: none), ``u = u0 + Uz z``, cost and penalty."""
 
     taus: np.ndarray
     knots: np.ndarray | None
@@ -85,8 +83,6 @@ class _Candidates(NamedTuple):
     z: np.ndarray
     J: np.ndarray
     pen: np.ndarray
-    qL: np.ndarray
-    QuL: np.ndarray
 
 
 class StepPlanner(StepLimits, LandingMaps):
@@ -147,8 +143,8 @@ class StepPlanner(StepLimits, LandingMaps):
 
     def _candidates(self, taus: np.ndarray, signs: list[float] | None, Q: np.ndarray,
                     t: float, s0: float, late: bool, search: bool, knot: bool,
-                    current: np.ndarray,
-                    target: np.ndarray, anchor: np.ndarray, force: np.ndarray | None,
+                    current: np.ndarray, target: np.ndarray, anchor: np.ndarray,
+                    force: np.ndarray | None,
                     rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]
                     ) -> _Candidates:
         """Every landing time ``taus`` as each crossover variant of ``signs`` (``None``:
@@ -180,8 +176,7 @@ class StepPlanner(StepLimits, LandingMaps):
                                 float(SIDE @ Q) if knot else None)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
-        return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen,
-                           q0[:, -1], Qu[:, -1])
+        return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen)
 
     def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray
                 ) -> tuple[Plan, float, float]:
@@ -208,6 +203,7 @@ class StepPlanner(StepLimits, LandingMaps):
             np.isfinite(c.knots[i]) else None
         side = 0.0 if crossing is None else float(crossing[i])
         return Plan(u[:8], float(c.taus[i]), bend, side), float(J[i]), float(c.pen[i])
+
     def _landing_rows(self, turn: float, landing: np.ndarray | None
                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
         """``(L, L end, Cc, b_nom)``: the next stride-start error and the capture rows of
