@@ -57,10 +57,11 @@ from threelp.capturability import (
     limits,
     unit_direction,
 )
+from threelp.control import mirror_Q
 from threelp.errors import check_array, check_int, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 from threelp.swing_knot import HIP, Knot, knot_times
-from threelp.symmetry import T
+from threelp.symmetry import land
 
 if TYPE_CHECKING:
     from threelp.control import TimeProjection
@@ -73,7 +74,6 @@ TIMINGS = 5  # landing times per stride over the timing window
 SAMPLES = 8  # limit samples per single support (the last is the landing)
 BIG = 5.0  # [m] big-M of the feet's either-or rows
 NV = 10  # inputs per stride: dU (8) and the knot's W (2)
-MIRROR = np.array([1.0, -1.0] * 6)
 
 
 class _Rows:
@@ -239,9 +239,7 @@ def _solve(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: floa
         knots.append(sk)
         _limits(lp, ctrl, states, k, bool(np.isfinite(sk)), k == n - 1, region, offset,
                 nv + 3 * SAMPLES * k)
-        L = T @ states[-1]
-        L[[6, 7, 10, 11]] = 0.0  # landed at rest
-        A = L * MIRROR[:, None]  # the next stride in its right-stance frame
+        A = mirror_Q(land(states[-1]).T).T  # landed: the next stride's right-stance frame
         clock += g.t_ds + tau - start
     integrality = np.concatenate([np.zeros(nv), np.ones(nb)])
     bounds = Bounds(np.concatenate([np.full(nv, -np.inf), np.zeros(nb)]),

@@ -31,6 +31,7 @@ __all__ = [
     "M",
     "O",
     "T",
+    "land",
     "relaxed_stride_time",
     "singular_values",
 ]
@@ -62,6 +63,15 @@ T.setflags(write=False)
 M.setflags(write=False)
 O.setflags(write=False)
 _OMT = O @ M @ T
+
+
+def land(q: np.ndarray) -> np.ndarray:
+    """The state (12,) or its columns (12, m) after touch-down: feet swapped (``T``), at
+    rest (their velocities zero)."""
+    q = T @ q
+    q[6:8] = 0.0
+    q[10:12] = 0.0
+    return q
 
 # Columns of Y = [Q(0) (12), R (13)]: X2 0-1, x1 2-3, X3 4-5, Xdot 6-11, U 12-15,
 # V 16-19, W 20-23, d 24.

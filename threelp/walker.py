@@ -42,7 +42,7 @@ from threelp.parameters import MAX_STEP, GaitParameters
 from threelp.pushes import Push, PushSchedule
 from threelp.snapshot import Snapshot, StepPlan, WalkerState, contact_inputs, slope_to_world
 from threelp.steering import WalkerSteering, check_turn_rate
-from threelp.symmetry import T
+from threelp.symmetry import land
 from threelp.walker_falls import WalkerFalls
 from threelp.walker_pushes import PUSH_LIMIT, PUSH_TIME_LIMIT, WalkerPushes
 from threelp.walker_views import WalkerViews
@@ -341,10 +341,10 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         q = self.q
         if not self._landing_ok():
             return
-        self.q = _land(q)
+        self.q = land(q)
         if self._observing:  # the prediction lands the same way
-            self._q_pred = _land(self._q_pred)
-            self._Sw = _land(self._Sw)
+            self._q_pred = land(self._q_pred)
+            self._Sw = land(self._Sw)
         heading_before = self._yaw_frame()  # the frame yaws by the turn (threelp.steering)
         self.d = -self.d
         self.t = 0.0
@@ -388,10 +388,3 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         self._install(gait, ctrl)
         self.transition_warning = "spreading the change over strides" if self._plan else None
 
-
-def _land(q: np.ndarray) -> np.ndarray:
-    """The state (or its columns) after touch-down: feet swapped (``T``), at rest."""
-    q = T @ q
-    q[6:8] = 0.0
-    q[10:12] = 0.0
-    return q
