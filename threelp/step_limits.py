@@ -71,7 +71,7 @@ def limit_rows(h1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
         return v
 
     pel = STATE_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
-    reach = STATE_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
+    reach = pel  # the swing foot from the pelvis: the same limits (module docstring)
     step = STEP_MARGIN * np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * h1
     Cs = [e(2) - e(4), e(4) - e(2), e(3) - e(5), e(5) - e(3),  # pelvis - stance
           e(0) - e(2), e(2) - e(0), e(1) - e(3), e(3) - e(1)]  # swing - pelvis
@@ -143,7 +143,9 @@ class StepLimits:
                      crossing: np.ndarray | None = None, start: float | None = None
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Soft constraints ``G z <= h`` ((n, m, nz), (n, m)) of all candidates, their
-        weights (m,) and the indices of the no-crossing rows (one per sample)."""
+        weights (m,) and the indices of the no-crossing rows (one per sample); ``start``
+        [m]: the swing foot's ``SIDE`` offset now, the start of the chord a bent swing
+        keeps near (``None``: no knot, no band)."""
         n, k, _, nz = qz.shape
         side = SIDE @ qz  # (n, k, nz)
         rows = [(self.Cs @ qz).reshape(n, -1, nz), self.Cl @ qz[:, -1], Cc @ qz[:, -1],

@@ -50,7 +50,7 @@ import numpy as np
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.landing_maps import LandingMaps
 from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, SIDE, StepLimits
-from threelp.swing_knot import Knot, Plan, knot_times
+from threelp.swing_knot import LATE_SHARE, Knot, Plan, knot_times
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
@@ -121,7 +121,7 @@ class StepPlanner(StepLimits, LandingMaps):
         whose capture offset capture stepping aims at; ``cross``: the crossover planned so
         far (``Plan.cross``)."""
         s0 = max(t - self.t_ds, 0.0)
-        late = tau - s0 < self.r_min or s0 > 0.9 * tau
+        late = tau - s0 < self.r_min or s0 > LATE_SHARE * tau
         if late or not search:
             taus = np.array([tau])
         else:

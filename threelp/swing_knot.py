@@ -29,11 +29,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["HIP", "KNOT_SHARE", "MIN_KNOT", "Knot", "Plan", "knot_columns", "knot_times"]
+__all__ = ["HIP", "KNOT_SHARE", "LATE_SHARE", "MIN_KNOT", "Knot", "Plan", "knot_columns",
+           "knot_times"]
 
 KNOT_SHARE = 0.4  # the knot this share of the way from the re-plan to the landing
 MIN_KNOT = 0.05  # [s] the least time from the re-plan to a knot (else none)
 LATE_SHARE = 0.9  # the planner holds the hip past this share of the single support
+# (threelp.stepping reads it here: the knot must come before it)
 HIP = np.array([0, 1]), np.array([4, 5])  # the swing hip's constant and ramp in dR[:8]
 
 
