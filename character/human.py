@@ -93,8 +93,9 @@ class _Support(NamedTuple):  # built every frame: a third of the cost of a froze
 
 
 class _Turn(NamedTuple):  # built every frame: a third of the cost of a frozen dataclass
-    """World yaws [rad] of the walking direction, pelvis, trunk and head, and the lean
-    into the turn [rad] (``character.turning``; all 0 walking straight)."""
+    """World yaws [rad] of the walking direction, pelvis, trunk and head, the lean into
+    the turn [rad] and the swing foot's drawn landing yaw [rad] relative to the stride
+    frame (``character.turning``; all 0 walking straight)."""
 
     walk: float = 0.0
     speed: float | None = None  # [m/s] along the walking direction (None: q[8])
@@ -102,6 +103,7 @@ class _Turn(NamedTuple):  # built every frame: a third of the cost of a frozen d
     trunk: float = 0.0
     head: float = 0.0
     lean: float = 0.0
+    landing: float = 0.0  # the swing foot's landing yaw as drawn (``_landing_yaw``)
 
     @property
     def straight(self) -> bool:
@@ -160,7 +162,7 @@ def _turn(s: Snapshot, t: float, gravity: float) -> _Turn:
     # seen from either frame at a touch-down)
     v = float(s.q[8]) * math.cos(rel) + float(s.q[9]) * math.sin(rel)
     omega = walk_rate(tau, s.swing_yaw, L, T)
-    return _Turn(walk=h + rel, speed=v, lean=lean(v, omega, gravity), **y)
+    return _Turn(walk=h + rel, speed=v, lean=lean(v, omega, gravity), landing=L, **y)
 
 
 def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
@@ -199,7 +201,7 @@ def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
     else:
         trail = swing_leg(other, other_c, x2, (q[6], q[7]), x3, G, st,
                           (p0, tan_phi, offs[other]), clearance, start,
-                          swing_foot_yaw(other_c.s, s.swing_yaw, _landing_yaw(s, t)))
+                          swing_foot_yaw(other_c.s, s.swing_yaw, turn.landing))
     share = lead.weight + trail.weight
     z = (lead.weight * lead.hold + trail.weight * trail.hold) / share if share > 1e-9 else (
         min(lead.hold, trail.hold))
