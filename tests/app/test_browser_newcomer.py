@@ -70,9 +70,10 @@ def test_the_overlay_walks_with_the_body(served):
     wait_for(lambda: app.frames > 150, timeout=90)  # walking, live plots on
     time.sleep(3.0)
     seen = []
-    # eight phases of the gait over 2.8 s: how much of the overlay the body hides varies
-    # with the pose (one frame 1 red pixel, another 55), so four were too few to count on
-    for _ in range(8):
+    # phases of the gait 0.35 s apart until 20 red pixels were seen, at least 8 and at
+    # most 24 (8.4 s, 14 strides): how much of the overlay the body hides varies with the
+    # pose (one frame 0 red pixels, another 55); 8 fixed shots summed to 16 in one CI run
+    while len(seen) < 24 and (len(seen) < 8 or sum(n for _, n in seen) <= 20):
         seen.append(_off_body(page.locator("canvas").first.screenshot()))
         time.sleep(0.35)
     print("red pixels off the body / all:", seen)
