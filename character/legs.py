@@ -50,6 +50,7 @@ LAND_KNEE = math.radians(3.0)  # the least knee flexion a landing leg holds the 
 CONTACT_REACH = math.radians(2.0)  # a loaded leg raises its heel from this knee [rad]
 TOE_SOFT = math.radians(1.0)  # blend of the toe tip's ground limit [rad]
 FOOT_GAP = 0.08  # lateral room a swinging foot keeps from the stance foot [height]
+LAG_MAX = 0.3  # the most a swinging foot trails the 3LP one [leg lengths]
 LAND_ALIGN = 0.15  # swing share before landing over which it comes back onto its 3LP point
 LEAVE_ALIGN = 0.2  # swing share after toe off over which a swinging foot moves around
 HEEL_DROP = math.radians(22.0)  # how far a loaded heel sinks below its template [rad]
@@ -137,11 +138,17 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     """The swinging foot's ankle path (``character.human``, step 4) and landing height;
     ``start`` is the pitch [rad] and its rate [rad per unit stance progress] with which
     the foot actually left the ground (the template's if None); ``turn`` [rad] its yaw
-    (``character.turning.swing_foot_yaw``).  A swinging foot that
+    (``character.turning.swing_foot_yaw``).  The foot trails the 3LP one by
+    ``templates.swing_lag`` shares of the swing time times the 3LP foot's velocity, at
+    most ``LAG_MAX`` leg lengths (0.19 over the app's gaits): a swing whipped by a late
+    re-plan (12 m/s) would trail it out of the leg's reach.  A swinging foot that
     would pass beside the stance foot (3LP point ``stance``) closer than ``FOOT_GAP``
     swings around it while their soles overlap along the walk (never where it leaves or
     lands)."""
     lag = st.swing_lag * c.swing_time * tp.swing_lag(c.s, st)
+    speed = math.hypot(velocity[0], velocity[1])
+    if lag * speed > LAG_MAX * G.l:  # a whipped swing (a late re-plan after a push)
+        lag = LAG_MAX * G.l / speed
     x = point[0] - lag * velocity[0]
     out = 1.0 if side == "left" else -1.0
     gap = out * (point[1] - stance[1])  # lateral room to the stance foot (outward +)

@@ -14,12 +14,15 @@ pelvis, ``threelp.step_limits``; stronger pushes that are caught do it more ofte
 
 from __future__ import annotations
 
+import dataclasses
+
+import numpy as np
 import pytest
 
 from character.human import human_pose
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, push_trial
 from tests.threelp.test_recovery import FALLS, PUSHES, WEIGHT
-from threelp import GaitParameters
+from threelp import GaitParameters, Walker
 
 LOWEST = 0.7  # x h1: the lowest pelvis the figure may show while catching a push
 CROUCH = {  # (push, direction, onset): measured
@@ -43,3 +46,22 @@ def test_the_pelvis_stays_up_while_the_walker_catches_a_push(push: str, directio
     fall, _ = push_trial(direction, onset, share * WEIGHT, duration, strides=8, watch=watch)
     assert fall is None, fall
     assert lowest[0] > LOWEST * GaitParameters().body.h1
+
+
+def test_a_whipped_swing_does_not_pull_the_pelvis_down() -> None:
+    """A late re-plan can whip the 3LP swing foot at 12 m/s (a walk at 1 m/s swings it at
+    3.6 m/s at most).  The drawn foot trails the 3LP one by a share of the swing time
+    times its velocity (``character.templates.swing_lag``), at most ``LAG_MAX`` leg
+    lengths: with the velocity 4x over a single support the pelvis is drawn no lower
+    (measured without the bound: 3.2 cm lower at 74 % of the swing)."""
+    w = Walker.from_parameters(GaitParameters())
+    w.advance(2 * w.gait.t_stride + w.gait.t_ds + 1e-3)
+    worst = 0.0
+    while w.swing_share < 0.97:
+        s = w.snapshot()
+        q = np.array(s.q, dtype=float)
+        q[6:8] *= 4.0
+        whipped = human_pose(dataclasses.replace(s, q=q)).joints["pelvis"][2]
+        worst = max(worst, human_pose(s).joints["pelvis"][2] - whipped)
+        w.advance(1 / 120)
+    assert worst < 0.005, worst

@@ -96,3 +96,28 @@ def test_a_pushed_swing_goes_around_the_stance_foot_close_to_its_chord() -> None
     worst = max(_chord_deviation("right", onset, share, duration)
                 for onset in (0.0, 0.3) for share, duration in ((0.10, 0.5), (0.15, 0.5)))
     assert worst < 0.35
+
+
+SMALLER = 0.15  # x weight, for 0.2 s: half the 30 % x 0.2 s acceptance push (20.6 N s)
+HOLES = {  # (direction, onset): a push smaller than one caught that falls (measured)
+    ("right", 0.6): "toward the stance foot late in the stride, 0.2 s pushes fall at 20-26, "
+    "28 and 50-58 N s while 27, 30-48 and 60-65 N s are caught: the landing time and the "
+    "crossing flip between neighbouring impulses (18 N s: a quick crossed landing; 22 N s: "
+    "a crossed landing after the longest swing, 1.5 t_ss, and the next step too late; 30 N "
+    "s: a quick side-step, then a wide one)",
+}
+
+
+@pytest.mark.parametrize("direction, onset", [
+    pytest.param(d, o, marks=pytest.mark.xfail(strict=True, reason=HOLES[(d, o)]))
+    if (d, o) in HOLES else (d, o) for d in DIRECTIONS for o in ONSETS])
+def test_a_push_half_the_size_of_the_acceptance_push_is_caught(direction: str,
+                                                                onset: float) -> None:
+    """No falls at smaller pushes (issue 14): 15 % of the weight for 0.2 s, half the 30 %
+    acceptance push, at its force and 2 % either side (``SCALES``).  Survival is not
+    monotone in the impulse (``HOLES``), so the scan's largest survived impulse, found by
+    bisection, is not a guarantee below it."""
+    for scale in SCALES:
+        fall, w = push_trial(direction, onset, scale * SMALLER * WEIGHT, 0.2, strides=12)
+        assert fall is None, (scale, fall)
+        assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
