@@ -9,7 +9,13 @@ import time
 import numpy as np
 
 from tests.benchmarks.harness import Harness, median_time
-from tests.threelp.push_trials import DIRECTIONS, ONSETS, largest_survived, push_trial
+from tests.threelp.push_trials import (
+    DIRECTIONS,
+    ONSETS,
+    caught_up_to,
+    largest_survived,
+    push_trial,
+)
 from threelp.capturability import largest_push, limits
 from threelp.control import TimeProjection
 from threelp.recovery_bound import largest_push_3lp
@@ -105,18 +111,22 @@ def push_scan() -> None:
     (the load moved at the landing), the bound without a crossover (every step a foot
     width on its own side) and the 3LP's own bound (``threelp.recovery_bound``: some plan
     of the walker's inputs over two strides, the push known, unbounded hip torque and at
-    most ``HUMAN_HIP`` N m/kg), with its share of the pendulum's bound."""
+    most ``HUMAN_HIP`` N m/kg), with its share of the pendulum's bound.  Survival is not
+    monotone in the impulse: "all up to" is the impulse up to which every push on a 1 N s
+    grid is caught (what a user can count on), "survived" the bisection's."""
     gait, ctrl = GaitParameters().solved()
     W = gait.model.weight
     pushes = {"10%x0.5s": (0.10, 0.5), "15%x0.5s": (0.15, 0.5), "30%x0.2s": (0.30, 0.2)}
     print("\npush scan (default walk 70 kg, 1.7 m, 1 m/s, 1.7 steps/s; onsets 0/30/60 % "
           "of a step; 12 strides after); impulses [N s] of 0.2 s pushes")
     print(f"{'direction':<10}{'onset':>6}  " + "".join(f"{k:>10}" for k in pushes)
+          + f"{'all up to':>10}{'ratio':>7}"
           + f"{'survived':>10}{'bound':>7}{'ratio':>7}{'Koolen':>8}{'ratio':>7}"
           + f"{'no-cross':>9}{'ratio':>7}{'3LP':>6}{'ratio':>7}{'of LIP':>7}"
           + f"{'3LP<=hip':>9}{'of LIP':>7}")
     falls = {k: 0 for k in pushes}
     ratios: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
+    counted: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
     side_step = limits(gait, crossover=False)
     for d in DIRECTIONS:
         for o in ONSETS:
@@ -133,8 +143,11 @@ def push_scan() -> None:
             human = largest_push_3lp(ctrl, u, 0.2, o, hip_limit=HUMAN_HIP * gait.model.body.mass)
             high = min(koolen / 0.2, PUSH_LIMIT * W)
             survived = largest_survived(d, o, 0.2, high) * 0.2
+            every = caught_up_to(d, o, 0.2, high, 1.0 / 0.2) * 0.2
             ratios[d].append(survived / bound)
+            counted[d].append(every / bound)
             print(f"{d:<10}{o:>6.1f}  " + "".join(f"{r:>10}" for r in row)
+                  + f"{every:>10.0f}{every / bound:>7.2f}"
                   + f"{survived:>10.0f}{bound:>7.0f}{survived / bound:>7.2f}"
                   + f"{koolen:>8.0f}{survived / koolen:>7.2f}"
                   + f"{nocross:>9.0f}{survived / nocross:>7.2f}"
@@ -143,3 +156,5 @@ def push_scan() -> None:
     print("falls of 12: " + ", ".join(f"{k} {v}" for k, v in falls.items()))
     print("ratio to the bound (min over onsets): " + ", ".join(
         f"{d} {min(r):.2f}" for d, r in ratios.items()))
+    print("every push caught up to, ratio to the bound (min over onsets): " + ", ".join(
+        f"{d} {min(r):.2f}" for d, r in counted.items()))

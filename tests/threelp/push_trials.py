@@ -14,7 +14,7 @@ import numpy as np
 from threelp.errors import FallError
 from threelp.walker import GaitParameters, Walker
 
-__all__ = ["DIRECTIONS", "ONSETS", "largest_survived", "push_trial", "swing_pass"]
+__all__ = ["DIRECTIONS", "ONSETS", "caught_up_to", "largest_survived", "push_trial", "swing_pass"]
 
 DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0),
               "right": (0.0, -1.0)}
@@ -55,10 +55,22 @@ def push_trial(direction: str, onset: float, force: float, duration: float, *,
     return w.fall, w
 
 
+def caught_up_to(direction: str, onset: float, duration: float, high: float, step: float
+                 ) -> float:
+    """The largest force [N] of the grid ``step, 2 step, ...`` (at most ``high``) up to
+    which every push on the grid is caught (0 if the first falls): survival is not
+    monotone in the force, so this is the range a user can count on."""
+    caught = 0.0
+    while caught + step <= high and push_trial(direction, onset, caught + step,
+                                               duration)[0] is None:
+        caught += step
+    return caught
+
+
 def largest_survived(direction: str, onset: float, duration: float, high: float, *,
                      iterations: int = 8) -> float:
-    """The largest push force [N] below ``high`` the walker survives (bisection; survival
-    is assumed monotone in the force)."""
+    """The largest push force [N] below ``high`` the walker survives, by bisection: where
+    survival is not monotone in the force (``caught_up_to``), some push it survives."""
     lo, hi = 0.0, high
     if push_trial(direction, onset, hi, duration)[0] is None:
         return hi
