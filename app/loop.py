@@ -13,8 +13,9 @@ settings, pushes, reset, pause, real-time factor; thread-safe).  Each
 3. advances the walker by ``wall_dt x rate`` in closed form (unless paused);
 4. on a fall: a notification with the reason and a reset (repeated quick falls revert to
    the last settings that walked);
-5. returns a ``Frame`` (snapshot, ``character.pose``, readouts, push arrow) for the scene
-   and plots.  A pose that fails is logged in ``pose_failures`` and the last one is shown.
+5. returns a ``Frame`` (snapshot, ``character.pose``, readouts, push arrow, the planned
+   next landings of ``app.planned_steps``) for the scene and plots.  A pose that fails
+   is logged in ``pose_failures`` and the last one is shown.
 
 Notifications are queued in ``notifications`` as ``(title, body, kind)`` tuples with
 ``kind`` in "info" | "warning" | "error"; the server drains and shows them.
@@ -37,6 +38,7 @@ from app.feasible import (
     scenario_timing,
     solve,
 )
+from app.planned_steps import PlanWatch
 from app.readouts import Readouts, ReadoutValues
 from app.requests import PUSH_DIRECTIONS, Pending, PushRequest, Requests
 from app.settings import SETTINGS, Settings, clamp
@@ -44,7 +46,7 @@ from app.steering import Steering, carry_over
 from app.wishes import Request, Wishes
 from app.words import scenario_label, user_text
 from threelp import frames
-from threelp.walker import GaitParameters, Snapshot, Walker
+from threelp.walker import GaitParameters, Snapshot, StepPlan, Walker
 
 __all__ = ["Frame", "WalkLoop"]
 
@@ -65,6 +67,7 @@ class Frame:
     push: np.ndarray  # (2,) force acting [N] (slope frame x, y)
     fallen: bool = False  # a fall happened (and was reset) during this step
     new_footprint: np.ndarray | None = None  # (3,) world position of a new stance foot
+    plan: StepPlan | None = None  # the next landings (app.planned_steps; None while pushed)
     _wrenches: dict | None = field(default=None, repr=False)
 
     def wrenches(self) -> dict | None:
@@ -115,6 +118,7 @@ class WalkLoop:
         self._pose: character.Pose | None = None
         self.pose_failures: list[str] = []  # character.pose errors (the last pose is shown)
         self.steering = Steering()
+        self.plans = PlanWatch()  # the next landings shown (app.planned_steps)
         self.walker: Walker = self._build(self.settings, at=None)
         if res and res.message:
             self._notify("Settings adjusted", res.message, "warning")
@@ -312,7 +316,9 @@ class WalkLoop:
             self._last_stride = snap.stride
             footprint = frames.stance_foot(snap)
         pose = self._pose_of(snap) if self.compute_pose else None
-        return Frame(snap, pose, values, np.asarray(snap.push, dtype=float), fell, footprint)
+        plan = self.plans.update(w, snap, state == "recovering")
+        return Frame(snap, pose, values, np.asarray(snap.push, dtype=float), fell, footprint,
+                     plan)
 
     def _pose_of(self, snap: Snapshot) -> character.Pose | None:
         """``character.pose`` of ``snap``; if it fails, the error is logged and the last

@@ -26,7 +26,9 @@ walker keeps facing the same way on screen):
 - ``/world/push``: an arrow to the torso's push point while a push acts (0.5 m per 10 %
   of weight);
 - ``/world/footprints``: the last ``FOOTPRINTS`` footprints (``app.footprints``: where
-  and along which yaw each foot landed).
+  and along which yaw each foot landed);
+- ``/world/planned``: the next landings the walker plans (``app.planned_steps``), shown
+  with the footprints.
 
 ``View`` holds what the person chose to see (follow camera, overlay, footprints); the
 display loop passes it to ``update`` with each frame.
@@ -44,6 +46,7 @@ import viser
 import character
 from app.follow import FollowCamera, ground_pose
 from app.footprints import Footprints
+from app.planned_steps import PlanMarks
 from app.scene_lines import PointLines, RodArrows
 from app.skinned_view import SkinnedSwap, SkinnedView
 from character.gltf import PARENTS
@@ -143,6 +146,7 @@ class Scene:
         self.push_arrow.visible = False
         self._print_mesh = _box(0.22, 0.09, 0.005)
         self.prints = None
+        self.planned = PlanMarks(self.scene, self._print_mesh)
         self.ground.wxyz = frames.slope_quaternion(0.0)
 
     # -- body --------------------------------------------------------------------------
@@ -263,6 +267,7 @@ class Scene:
                 self._update_walker(self.last_pose)
             self._update_overlay(s, frame, view.overlay)
             self._update_push(s)
+            self.planned.show(frame.plan, float(s.slope), view.footprints)
             if frame.fallen:
                 self.clear_footprints()
             elif frame.new_footprint is not None and s.stride > 0 and view.footprints:

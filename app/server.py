@@ -45,6 +45,7 @@ from app.loop import Frame, WalkLoop
 from app.panel import Panel, PanelFrame
 from app.panels.analysis import AnalysisPanel
 from app.panels.vlip import VlipPanel
+from app.planned_steps import plan_text
 from app.requests import Pending, Requests
 from app.scene import Scene, View
 from app.settings import Settings, clamp
@@ -203,8 +204,8 @@ class App:
             self.gui.plots.update(frame)
         if self.frames % 6 == 0:
             warning = loop.walker.transition_warning
-            self.gui.show_readouts(frame.readouts,
-                                   f"Walker warning: {warning}" if warning else "")
+            lines = [plan_text(frame.plan), f"Walker warning: {warning}" if warning else ""]
+            self.gui.show_readouts(frame.readouts, "  \n".join(x for x in lines if x))
         rate = 0.0 if loop.paused else loop.rate
         self._crowd_frame(pending, wall_dt * rate, frame)
         self._downloads_frame(pending)

@@ -122,3 +122,34 @@ def test_a_typed_export_field_out_of_range_is_refused_not_clamped(served):
     box.fill(f"{spec.default:g}")
     box.press("Enter")
     wait_for(lambda: app.gui.gui_fps.value == spec.default, timeout=30)
+
+
+def _orange(png: bytes) -> int:
+    """Pixels of the 3D view the colour of the planned-foothold marks as drawn (their
+    material renders ``MARK_COLOR`` (230, 110, 0) as about (227, 188, 50))."""
+    from PIL import Image
+
+    img = np.asarray(Image.open(BytesIO(png)).convert("RGB"))[VIEW].astype(int)
+    return int(np.count_nonzero((img[..., 0] - img[..., 2] > 120)
+                                & (img[..., 1] - img[..., 2] > 80)))
+
+
+def test_the_planned_footholds_are_drawn_on_the_ground(served):
+    """Issue 14: the next landings the walker plans, as marks on the ground ahead of it
+    (``app.planned_steps``), read back from the canvas with the Footprints box ticked and
+    unticked (measured: ~330 mark pixels of a 1100 x 760 view; the orange torso ball is
+    in both)."""
+    app, page = served
+    page.get_by_role("tab", name="Walk").click()
+    wait_for(lambda: app.frames > 150 and len(app.scene.planned.positions) > 0, timeout=90)
+    shown = _orange(page.locator("canvas").first.screenshot())
+    box = page.get_by_text("Footprints", exact=True)
+    box.click()
+    try:
+        wait_for(lambda: len(app.scene.planned.positions) == 0, timeout=30)
+        time.sleep(0.5)
+        hidden = _orange(page.locator("canvas").first.screenshot())
+    finally:
+        box.click()
+    print("orange pixels with / without the marks:", shown, hidden)
+    assert shown - hidden > 100, (shown, hidden)

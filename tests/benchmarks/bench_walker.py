@@ -1,6 +1,6 @@
-"""Walker: one display frame, a re-planning frame after a push, a push flood, controller
-design, planned changes, a crowd of 1000, and the push-recovery scan against the
-capturability bound (issue 14)."""
+"""Walker: one display frame, a re-planning frame after a push, the plan of the next
+landings while recovering, a push flood, controller design, planned changes, a crowd of
+1000, and the push-recovery scan against the capturability bound (issue 14)."""
 
 from __future__ import annotations
 
@@ -44,6 +44,20 @@ def benchmarks(h: Harness) -> None:
     t_push = median_time(pushed, repeat=600)
     h.record("Walker.advance(1/60) re-planning under a push", t_push, target=1e-3,
              baseline_name="Walker.advance(1/60), walking", baseline_seconds=t_frame)
+
+    rec = Walker.from_parameters(GaitParameters())
+    rec.advance(1.0)
+    rec.push((0.0, 0.15 * rec.model.weight), 0.2)
+    rec.advance(0.25)  # the push is over: the walker recovers (the app's marks, 4 Hz)
+    samples = []
+    for _ in range(60):
+        rec.advance(frame)
+        t0 = time.perf_counter()
+        rec.plan(3)
+        samples.append(time.perf_counter() - t0)
+    h.record("Walker.plan(3) while recovering from a push", float(np.median(samples)),
+             target=4e-3, baseline_name="re-planning under one push", baseline_seconds=t_push,
+             note="app.planned_steps takes one at most 4 times a second")
 
     flood = Walker.from_parameters(GaitParameters())
     t0 = time.perf_counter()

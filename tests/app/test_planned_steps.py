@@ -1,0 +1,85 @@
+"""The planned footholds on the ground and the planned single supports in the readouts
+(issue 14, ``app.planned_steps``): after a push the marks show where the feet then land,
+none are shown while the push acts, and on a slope they lie on the ground."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from app.loop import WalkLoop
+from app.planned_steps import STEPS, plan_text
+from app.scene import Scene, View
+
+
+def _pushed(loop: WalkLoop, scene: Scene | None = None, direction: str = "left"):
+    """Walk 1 s, push 15 % of the weight for 0.2 s; the frames from the push on."""
+    for _ in range(60):
+        f = loop.step(1 / 60)
+        if scene is not None:
+            scene.update(f)
+    loop.requests.push(direction, 15.0, 0.2, 0)
+    out = []
+    for _ in range(240):
+        f = loop.step(1 / 60)
+        if scene is not None:
+            scene.update(f)
+        out.append(f)
+    return out
+
+
+@pytest.mark.parametrize("direction", ["left", "forward"])
+def test_the_plan_shown_after_a_push_is_where_the_feet_land(direction):
+    frames_ = _pushed(WalkLoop(pose=False), direction=direction)
+    pushed = [i for i, f in enumerate(frames_) if f.push.any()]
+    assert pushed and all(frames_[i].plan is None for i in pushed)  # hidden while pushed
+    first = pushed[-1] + 1
+    plan = frames_[first].plan
+    assert plan is not None and len(plan.times) == STEPS
+    landed = [f.new_footprint for f in frames_[first + 1:] if f.new_footprint is not None]
+    assert np.allclose(plan.footholds, landed[:STEPS], atol=1e-6), (plan.footholds, landed)
+    # the plan is the catch's: an unpushed twin lands elsewhere at those frames
+    twin = WalkLoop(pose=False)
+    twin_frames = [twin.step(1 / 60) for _ in range(60 + len(frames_))][60:]
+    unpushed = [f.new_footprint for f in twin_frames[first + 1:] if f.new_footprint is not None]
+    assert np.abs(np.array(landed[:STEPS]) - np.array(unpushed[:STEPS])).max() > 0.02
+    text = plan_text(plan)
+    assert text.startswith("Next single supports: ") and f"{plan.t_ss[0]:.2f}" in text
+
+
+def test_the_marks_follow_the_plan_and_hide_while_pushed(server):
+    loop = WalkLoop(pose=False)
+    scene = Scene(server, loop.walker.model.body)
+    seen = []
+    for _ in range(60):
+        f = loop.step(1 / 60)
+        scene.update(f)
+    loop.requests.push("left", 15.0, 0.2, 0)
+    for _ in range(120):
+        f = loop.step(1 / 60)
+        scene.update(f)
+        seen.append((bool(f.push.any()), scene.planned.positions.copy(), f.plan))
+    assert all(len(p) == 0 for acting, p, _ in seen if acting)
+    after = [(p, plan) for acting, p, plan in seen if not acting and plan is not None]
+    assert after and all(np.allclose(p, plan.footholds) for p, plan in after)
+    scene.update(loop.step(1 / 60), View(footprints=False))  # the footprints toggle hides them
+    assert len(scene.planned.positions) == 0
+
+
+def test_the_marks_lie_on_a_slope(server):
+    loop = WalkLoop(pose=False)
+    scene = Scene(server, loop.walker.model.body)
+    loop.requests.settings(slope=8.0)
+    for _ in range(60 * 8):
+        f = loop.step(1 / 60)
+        scene.update(f)
+    w, x, y, z = np.asarray(scene.ground.wxyz, dtype=float)
+    normal = Rotation.from_quat([x, y, z, w]).apply([0.0, 0.0, 1.0])
+    point = np.asarray(scene.ground.position, dtype=float)
+    marks = scene.planned.positions
+    assert len(marks) == STEPS
+    assert np.abs((marks - point) @ normal).max() < 1e-6  # on the ground plane
+    for q in np.asarray(scene.planned.orientations):
+        up = Rotation.from_quat([q[1], q[2], q[3], q[0]]).apply([0.0, 0.0, 1.0])
+        assert np.allclose(up, normal, atol=1e-9)
