@@ -138,7 +138,7 @@ def test_the_planned_footholds_are_drawn_on_the_ground(served):
     """Issue 14: the next landings the walker plans, as marks on the ground ahead of it
     (``app.planned_steps``), read back from the canvas with the Footprints box ticked and
     unticked (measured: ~330 mark pixels of a 1100 x 760 view; the orange torso ball is
-    in both)."""
+    in both), and their single supports in the readouts."""
     app, page = served
     page.get_by_role("tab", name="Walk").click()
     wait_for(lambda: app.frames > 150 and len(app.scene.planned.positions) > 0, timeout=90)
@@ -153,3 +153,5 @@ def test_the_planned_footholds_are_drawn_on_the_ground(served):
         box.click()
     print("orange pixels with / without the marks:", shown, hidden)
     assert shown - hidden > 100, (shown, hidden)
+    # and the readouts say when they land: the planned single supports
+    page.get_by_text("Next single supports:").first.wait_for(state="visible", timeout=30_000)
