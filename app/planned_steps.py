@@ -3,11 +3,12 @@ on the ground, and the planned single-support times as a readout line.
 
 A plan is the walker walked ahead in closed form without further pushes
 (``threelp.walker_views``): about 0.5 ms while walking, 7-34 ms while a push acts (the
-copy re-plans as the walker's observer sees the push go).  So ``PlanWatch`` takes one at
-each stride start and, while the walker recovers, at most ``PLAN_RATE`` times a second of
-walker time, and none while a push acts: the marks are hidden then (the landings move
-from frame to frame as the push goes on), and come back with the plan of the catch when
-the push ends.
+copy re-plans as the walker's observer sees the push go), 1-2 ms after it.  So
+``PlanWatch`` takes one at each stride start and, while the walker recovers, at most
+``PLAN_RATE`` times a second of walker time, and none while a push acts or the observer
+still sees it (``Walker.sees_push``, a frame or two longer): the marks are hidden then
+(the landings move from frame to frame as the push goes on), and come back with the plan
+of the catch.
 
 The marks are flat plates in the ground plane along the heading each foot lands with
 (``StepPlan.headings``), on the slope the walk is on; they are sent only when the plan
@@ -42,9 +43,9 @@ class PlanWatch:
         self._time = -math.inf  # [s] walker time of the plan
 
     def update(self, w: Walker, snap: Snapshot, recovering: bool) -> StepPlan | None:
-        """The plan to show for this frame (``None`` while a push acts or if the walker
-        has fallen)."""
-        if w.fallen or bool(np.any(np.asarray(snap.push) != 0.0)):
+        """The plan to show for this frame (``None`` while a push acts or is still seen,
+        or if the walker has fallen)."""
+        if w.fallen or w.sees_push or bool(np.any(np.asarray(snap.push) != 0.0)):
             self.plan, self._walker = None, None
             return None
         due = w is not self._walker or int(snap.stride) != self._stride or (

@@ -154,6 +154,12 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         return self.fall is not None
 
     @property
+    def sees_push(self) -> bool:
+        """The disturbance observer still sees a push (a frame or two after it ends): the
+        controller re-plans every frame until it does not."""
+        return self._force_seen is not None
+
+    @property
     def support(self) -> str:
         return "right" if self.d == 1 else "left"
 

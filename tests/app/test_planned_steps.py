@@ -34,9 +34,11 @@ def test_the_plan_shown_after_a_push_is_where_the_feet_land(direction):
     frames_ = _pushed(WalkLoop(pose=False), direction=direction)
     pushed = [i for i, f in enumerate(frames_) if f.push.any()]
     assert pushed and all(frames_[i].plan is None for i in pushed)  # hidden while pushed
-    first = pushed[-1] + 1
+    # back a frame or two after the push ends, once the walker's observer no longer sees it
+    first = next(i for i in range(pushed[-1] + 1, len(frames_)) if frames_[i].plan is not None)
+    assert first - pushed[-1] <= 6, first - pushed[-1]
     plan = frames_[first].plan
-    assert plan is not None and len(plan.times) == STEPS
+    assert len(plan.times) == STEPS
     landed = [f.new_footprint for f in frames_[first + 1:] if f.new_footprint is not None]
     assert np.allclose(plan.footholds, landed[:STEPS], atol=1e-6), (plan.footholds, landed)
     # the plan is the catch's: an unpushed twin lands elsewhere at those frames

@@ -1,4 +1,5 @@
-"""The push schedule: pushes merged into sorted breakpoints, bounded (issue 13)."""
+"""The push schedule: pushes merged into sorted breakpoints, bounded (issue 13); the
+walker's observer of pushes."""
 
 from __future__ import annotations
 
@@ -72,3 +73,22 @@ def test_pushes_and_prune() -> None:
     with pytest.raises(ParameterError, match="together"):  # 3 weights together: refused
         w.push((1.5 * w.model.weight, 0.0), 0.5, start=0.2)
     assert np.allclose(w.push_force(0.3), [1.5 * w.model.weight, 0.0])  # nothing added
+
+
+def test_the_observer_sees_a_push_while_it_acts_and_lets_go_after() -> None:
+    """``Walker.sees_push``: the disturbance observer infers the push from the state (it
+    never reads the force), so it sees it from the frame after it starts until a frame or
+    two after it ends; an unpushed walk is never seen pushed."""
+    w = Walker.from_parameters(GaitParameters())
+    seen = []
+    for _ in range(60):
+        w.advance(1 / 60)
+        seen.append(w.sees_push)
+    assert not any(seen)
+    w.push((0.0, 0.15 * w.model.weight), 0.2)
+    seen = []
+    for _ in range(30):
+        w.advance(1 / 60)
+        seen.append(w.sees_push)
+    on = [i for i, s in enumerate(seen) if s]
+    assert on[0] <= 1 and 12 <= on[-1] <= 16 and on == list(range(on[0], on[-1] + 1)), on
