@@ -4,7 +4,13 @@ bounds and their weights.
 Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the stride:
 
 - the landing step within ``STEP_MARGIN`` of the step length and width limits
-  (``threelp.gait``);
+  (``threelp.gait``), and a landing behind the stance foot within ``BACK_STEP_SHARE`` of
+  the length limit (0.74 h1): people step back shorter than forward (Laufer 2005,
+  ``docs/papers.md``), and the walker's quickest long backward steps left the next swing
+  no landing in the leg's reach (measured, default walk, 0.2 s backward pushes at 60 % of
+  the stride: with the full limit 96-106 N s fell while up to 270 N s were caught, the
+  quickest step landing 0.81 m behind; with 0.75 every push up to 222 N s is caught, at
+  the stride start up to 108 N s instead of 126, at 30 % 178 instead of 192);
 - the pelvis within ``STATE_MARGIN`` of its limits from the stance foot and the swing foot
   within ``STATE_MARGIN`` of the leg's reach from the pelvis, sideways the step width
   limit (a swing foot farther out than it may land is a leg abducted past ~45 degrees:
@@ -59,6 +65,7 @@ FEET_WEIGHT = 100.0  # the feet passing through each other is a collision
 CAPTURE_ROW_WEIGHT = 0.1  # the capture-region rows yield first: the next steps catch up
 UNBOUNDED = 1e6  # [m] the bound of a row a candidate does not have
 ARC = 1.0  # x foot width: a pushed swing keeps this near the chord from start to landing
+BACK_STEP_SHARE = 0.75  # a landing behind the stance foot: this share of the step limit
 SAMPLE_REACH = 1.5  # x foot length: swing samples this near the stance foot guard the pass
 
 
@@ -77,7 +84,7 @@ def limit_rows(h1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
           e(0) - e(2), e(2) - e(0), e(1) - e(3), e(3) - e(1)]  # swing - pelvis
     bs = [pel[0], pel[0], pel[1], pel[1], reach[0], reach[0], reach[1], reach[1]]
     Cl = [e(0) - e(4), e(4) - e(0), e(1) - e(5), e(5) - e(1)]  # landing step
-    bl = [step[0], step[0], step[1], step[1]]
+    bl = [step[0], BACK_STEP_SHARE * step[0], step[1], step[1]]
     return (np.array(Cs) / h1, np.array(bs) / h1, np.array(Cl) / h1, np.array(bl) / h1)
 
 

@@ -121,3 +121,16 @@ def test_a_push_half_the_size_of_the_acceptance_push_is_caught(direction: str,
         fall, w = push_trial(direction, onset, scale * SMALLER * WEIGHT, 0.2, strides=12)
         assert fall is None, (scale, fall)
         assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
+
+
+@pytest.mark.parametrize("impulse", [96.0, 100.0, 106.0])
+def test_a_long_step_back_leaves_the_next_swing_a_landing(impulse: float) -> None:
+    """Pushed backward late in the stride (0.2 s at 60 %): with the landing behind the
+    stance foot as long as the step limit allows, the quickest step landed 0.81 m behind,
+    the pelvis was left 0.84 m ahead of the new stance foot, and the next swing passed
+    0.89 m from the hip (a fall) for 96-106 N s, while 107-126 and up to 270 N s were
+    caught.  The landing behind the stance foot is held to ``BACK_STEP_SHARE`` of the limit
+    (``threelp.step_limits``): caught, and back on the gait."""
+    fall, w = push_trial("backward", 0.6, impulse / 0.2, 0.2, strides=12)
+    assert fall is None, fall
+    assert np.abs(w.errors[-1]).max() < 1e-3

@@ -10,14 +10,14 @@ passes through the stance foot; each at the push's force and 2 % either side of 
 A push against the turn makes the landing being walked turn less (``threelp.steering``):
 a frame that yaws away from the push would turn the walk's own momentum toward it.
 
-Known shortfall (strict xfails, each measured): at their force 4 of the 72 pushes fall, all
+Known shortfall (strict xfails, each measured): at their force 5 of the 72 pushes fall, all
 pushes toward the stance foot
 (``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the turning plans do not
-bend the swing hip yet (``threelp.stepping``; on a straight line the knot catches 2 of
-these 4), so a crossover cannot go around the stance foot. Of the 68 caught, 6 pass the
+bend the swing hip yet (``threelp.stepping``; on a straight line the knot catches 3 of
+these 5), so a crossover cannot go around the stance foot. Of the 67 caught, 5 pass the
 swing foot closer than a foot width beside the stance foot, 2 of them through it, after a
-crossover landing (``PASSES``; the straight walk: none), and 5 more do not hold 2 % either
-side of their force (``ROBUST``: 3 fall, forward and sideways pushes among them, 2 pass the
+crossover landing (``PASSES``; the straight walk: none), and 6 more do not hold 2 % either
+side of their force (``ROBUST``: 4 fall, forward and sideways pushes among them, 2 pass the
 stance foot).
 """
 
@@ -40,6 +40,8 @@ FALLS = {  # (rate sign, push, direction, onset): how it falls (measured)
     (-1, "15% x 0.5 s", "right", 0.0): _SIDE + ", a crossed step beyond 0.8 foot length",
     (-1, "15% x 0.5 s", "right", 0.3): _SIDE + ", the swing foot beyond the leg's reach",
     (-1, "30% x 0.2 s", "right", 0.0): _SIDE,
+    (-1, "30% x 0.2 s", "right", 0.3): _SIDE + " (at 0.98 x the swing passes 92 mm beside "
+    "the stance foot)",
 }
 _CROSSED = ("caught, but a crossover landing leaves the next swing foot across the stance "
             "foot, and its one path per landing cannot go around it")
@@ -48,13 +50,14 @@ PASSES = {  # caught, but the swing foot passes closer than a foot width (measur
     (1, "15% x 0.5 s", "left", 0.3): _CROSSED + ": 47 mm through",
     (1, "30% x 0.2 s", "forward", 0.0): "brushes the stance foot, 90 mm beside it",
     (1, "10% x 0.5 s", "right", 0.0): _CROSSED + ": 146 mm through",
-    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 44 mm beside it",
-    (-1, "30% x 0.2 s", "right", 0.3): "brushes the stance foot, 82 mm beside it",
+    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 44 mm beside it (41-59 "
+    "mm at 0.98-1.02 x)",
 }
 ROBUST = {  # caught at the push's force, but not 2 % either side (``test_recovery.SCALES``)
     (1, "15% x 0.5 s", "right", 0.3): "at 0.98 x the swing passes 82 mm through the stance "
     "foot after a crossover landing",
     (1, "30% x 0.2 s", "right", 0.3): "falls at 1.02 x: " + _SIDE,
+    (1, "15% x 0.5 s", "right", 0.0): "falls at 1.02 x: " + _SIDE,
     (-1, "15% x 0.5 s", "forward", 0.0): "falls at 1.02 x",
     (-1, "15% x 0.5 s", "forward", 0.6): "at 1.02 x the swing brushes the stance foot, 82 mm "
     "beside it",
