@@ -51,6 +51,8 @@ CONTACT_REACH = math.radians(2.0)  # a loaded leg raises its heel from this knee
 TOE_SOFT = math.radians(1.0)  # blend of the toe tip's ground limit [rad]
 FOOT_GAP = 0.08  # lateral room a swinging foot keeps from the stance foot [height]
 LAG_MAX = 0.3  # the most a swinging foot trails the 3LP one [leg lengths]
+SWING_FLOOR = 0.75  # a swinging leg never pulls the pelvis below this share of its height
+PULL_STEPS = 12  # bisection steps of how far a swinging foot beyond reach is drawn in
 LAND_ALIGN = 0.15  # swing share before landing over which it comes back onto its 3LP point
 LEAVE_ALIGN = 0.2  # swing share after toe off over which a swinging foot moves around
 HEEL_DROP = math.radians(22.0)  # how far a loaded heel sinks below its template [rad]
@@ -141,7 +143,10 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     (``character.turning.swing_foot_yaw``).  The foot trails the 3LP one by
     ``templates.swing_lag`` shares of the swing time times the 3LP foot's velocity, at
     most ``LAG_MAX`` leg lengths (0.19 over the app's gaits): a swing whipped by a late
-    re-plan (12 m/s) would trail it out of the leg's reach.  A swinging foot that
+    re-plan (12 m/s) would trail it out of the leg's reach.  A 3LP swing foot out of the
+    leg's reach (the 3LP allows 1 h1 from the pelvis) is drawn nearer the hip, as far as
+    keeps the pelvis at ``SWING_FLOOR`` of its height (``_pull_in``; faded out toward
+    toe off and landing like the way around the stance foot).  A swinging foot that
     would pass beside the stance foot (3LP point ``stance``) closer than ``FOOT_GAP``
     swings around it while their soles overlap along the walk (never where it leaves or
     lands)."""
@@ -192,11 +197,36 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     # stance leg's), and the pelvis must let it reach its ankle target as it lands
     u_land = (s - 1.0) * scale
     knee = max(tp.knee_preference_dir(u_land, st, f), LAND_KNEE)
+    slack = LAND_SLACK * G.l * tp.landing_slack(s, st)
+    reach = hold_height(p0, up, off, ankle, G.r_land) + slack
+    if reach < SWING_FLOOR * p0[2]:  # out of reach mid-swing: drawn nearer the hip
+        shift = _pull_in(hip_at, ankle, G.r_land, slack) * smoothstep(
+            s / LEAVE_ALIGN) * smoothstep((1.0 - s) / LAND_ALIGN)
+        dx, dy = shift * (p0[0] + off[0] - ankle[0]), shift * (p0[1] + off[1] - ankle[1])
+        ankle = (ankle[0] + dx, ankle[1] + dy, ankle[2])
+        pl = pl._replace(heel=(pl.heel[0] + dx, pl.heel[1] + dy, pl.heel[2]))
+        reach = hold_height(p0, up, off, ankle, G.r_land) + slack
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
-    reach = hold_height(p0, up, off, ankle, G.r_land) + (
-        LAND_SLACK * G.l * tp.landing_slack(s, st))
     return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
                True, bend)
+
+
+def _pull_in(hip_at: HipAt, ankle: Vec, r: float, slack: float) -> float:
+    """The least share ``lam`` (0 .. 1) of the horizontal way from ``ankle`` to below the
+    hip at which a leg reaching ``r`` [m] (plus ``slack``) holds the pelvis at
+    ``SWING_FLOOR`` of its height (bisection: the reach grows toward the hip)."""
+    p0, up, off = hip_at
+    floor = SWING_FLOOR * p0[2]
+    ex, ey = p0[0] + off[0] - ankle[0], p0[1] + off[1] - ankle[1]
+    lo, hi = 0.0, 1.0
+    for _ in range(PULL_STEPS):
+        lam = 0.5 * (lo + hi)
+        moved = (ankle[0] + lam * ex, ankle[1] + lam * ey, ankle[2])
+        if hold_height(p0, up, off, moved, r) + slack < floor:
+            lo = lam
+        else:
+            hi = lam
+    return hi
 
 
 def _bend(g: FootGeometry, pitch: float) -> float:

@@ -3,13 +3,15 @@ catches at their force, ``test_recovery.FALLS`` aside; 70 kg, 1.7 m, 1 m/s): its
 stays above 70 % of the hip height.
 
 A person catching these pushes lowers the pelvis a few centimetres.  The figure's legs
-reach only so far: where the 3LP puts a foot about a leg length from the pelvis
-(its fall limits allow 1 h1, a horizontal leg), no knee angle reaches it and the pelvis
-sinks toward the floor of ``character.support.hold_height`` (its closest approach).  The
-one acceptance push that does this is a strict xfail (measured: 0.43 m, the swing foot
-0.86 m behind the pelvis; the walker's planner lets the swing foot go 0.87 m from the
-pelvis, ``threelp.step_limits``; stronger pushes that are caught do it more often: 7 of
-36 pushes of 0.2 s at 50-95 % of the largest the walker survives, measured).
+reach only so far: where the 3LP puts a foot about a leg length from the pelvis (its fall
+limits allow 1 h1, a horizontal leg), no knee angle reaches it.  In the air the drawn
+foot is drawn nearer the hip instead (``character.legs.SWING_FLOOR``: a swinging leg never
+pulls the pelvis below 0.75 of its height; the 15 % x 0.5 s push toward the stance foot
+at the stride start swings the 3LP foot 0.86 m behind the pelvis: the pelvis was drawn at
+0.43 m, now 0.66 m).  A foot that lands that far still lowers the pelvis toward
+``character.support.hold_height``'s closest approach (measured over 0.2 s pushes at 50-95
+% of the largest the walker survived: caught ones drawn at 0.44 m, a landing 0.73 m behind
+the pelvis, and 0.56 m, 0.82 m ahead; 7 at 0.43-0.44 m before).
 """
 
 from __future__ import annotations
@@ -25,13 +27,8 @@ from tests.threelp.test_recovery import FALLS, PUSHES, WEIGHT
 from threelp import GaitParameters, Walker
 
 LOWEST = 0.7  # x h1: the lowest pelvis the figure may show while catching a push
-CROUCH = {  # (push, direction, onset): measured
-    ("15% x 0.5 s", "right", 0.0): "in the stride after the pushed one the swing foot "
-    "swings 0.86 m behind the pelvis (0.65 m in 0.13 s) and the pelvis sinks to 0.43 m",
-}
-CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=CROUCH[(name, d, o)]))
-         if (name, d, o) in CROUCH else (name, d, o)
-         for name in PUSHES for d in DIRECTIONS for o in ONSETS if (name, d, o) not in FALLS]
+CASES = [(name, d, o) for name in PUSHES for d in DIRECTIONS for o in ONSETS
+         if (name, d, o) not in FALLS]
 
 
 @pytest.mark.parametrize("push, direction, onset", CASES)
