@@ -3,10 +3,12 @@
 The 3LP overlay is drawn over the walking body, not behind it (the pendulums and the
 skeleton trailed the skinned body by ~0.4 m at 1 m/s while the live plots re-rendered
 every frame).  Read back from the canvas: drawn at the body's instant, the red pendulum
-rods run inside the body, which hides most of them (31-51 red pixels in view, all on the
-body's bounding box); trailing, they stood beside it (148-207).
+rods run inside the body, which hides most of them (0-57 red pixels a screenshot, all on
+the body's bounding box; none with the overlay unticked); trailing, they stood beside it
+(148-207).
 
-The Analysis tab's downloads save the file, as the Walk tab's exports do."""
+The Analysis tab's downloads save the file, as the Walk tab's exports do; the planned
+footholds lie on the ground ahead (issue 14)."""
 
 from __future__ import annotations
 
@@ -69,16 +71,31 @@ def test_the_overlay_walks_with_the_body(served):
     app, page = served
     wait_for(lambda: app.frames > 150, timeout=90)  # walking, live plots on
     time.sleep(3.0)
-    seen = []
-    # phases of the gait 0.35 s apart until 20 red pixels were seen, at least 8 and at
-    # most 24 (8.4 s, 14 strides): how much of the overlay the body hides varies with the
-    # pose (one frame 0 red pixels, another 55); 8 fixed shots summed to 16 in one CI run
-    while len(seen) < 24 and (len(seen) < 8 or sum(n for _, n in seen) <= 20):
-        seen.append(_off_body(page.locator("canvas").first.screenshot()))
-        time.sleep(0.35)
-    print("red pixels off the body / all:", seen)
-    assert sum(n for _, n in seen) > 20, f"no overlay in view: {seen}"
-    assert max(off for off, _ in seen) <= 25, seen
+
+    def shots(n: int) -> list[tuple[int, int]]:
+        out = []
+        for _ in range(n):
+            out.append(_off_body(page.locator("canvas").first.screenshot()))
+            time.sleep(0.35)
+        return out
+
+    # 24 phases of the gait over 8.4 s (14 strides): drawn at the body's instant, the rods
+    # run inside the body, which hides all but 0-57 of their pixels depending on the pose
+    # (a CI run counted 16 over 8 shots), so the overlay is told by unticking it: no red
+    # pixel is left
+    seen = shots(24)
+    box = page.get_by_text("3LP overlay", exact=True)
+    box.click()
+    try:
+        wait_for(lambda: not app.view.overlay, timeout=30)
+        time.sleep(0.5)
+        off = shots(4)
+    finally:
+        box.click()
+    print("red pixels off the body / all:", seen, "overlay unticked:", off)
+    assert sum(n for _, n in off) == 0, off
+    assert sum(n for _, n in seen) > 3, f"no overlay in view: {seen}"
+    assert max(o for o, _ in seen) <= 25, seen
     assert max(n for _, n in seen) <= 100, f"the pendulums stand beside the body: {seen}"
 
 
