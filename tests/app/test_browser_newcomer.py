@@ -70,7 +70,7 @@ def served():
 def test_the_overlay_walks_with_the_body(served):
     app, page = served
     wait_for(lambda: app.frames > 150, timeout=90)  # walking, live plots on
-    time.sleep(3.0)
+    time.sleep(5.0)  # the first second of screenshots showed 23-75 red pixels, then 0-9
 
     def shots(n: int) -> list[tuple[int, int]]:
         out = []
