@@ -22,7 +22,7 @@ from threelp import frames
 from threelp.rotation import from_matrix
 from threelp.walker import Snapshot
 
-__all__ = ["Footprints", "footprint"]
+__all__ = ["Footprints", "draw_plates", "footprint"]
 
 
 def _rz(a: float) -> np.ndarray:
@@ -65,3 +65,20 @@ class Footprints:
         pos = np.array([p for p, _ in self._prints], dtype=np.float32)
         wxyz = np.array([q for _, q in self._prints], dtype=np.float32)
         return pos, wxyz
+
+
+def draw_plates(scene, handle, name: str, mesh: tuple[np.ndarray, np.ndarray],
+                pos: np.ndarray, wxyz: np.ndarray, **style):
+    """The batched plates ``handle`` (or ``None``) moved to ``pos`` (n, 3) / ``wxyz``
+    (n, 4): the same node updated in place, a new one (``style`` passed to
+    ``add_batched_meshes_simple``) when there is none or the count changed.  Returns the
+    handle drawn."""
+    if handle is not None and len(pos) == len(handle.batched_positions):
+        handle.batched_positions = pos
+        handle.batched_wxyzs = wxyz
+        return handle
+    if handle is not None:
+        handle.remove()
+    v, f = mesh
+    return scene.add_batched_meshes_simple(name, v, f, batched_wxyzs=wxyz,
+                                           batched_positions=pos, **style)

@@ -22,6 +22,7 @@ import math
 import numpy as np
 import viser
 
+from app.footprints import draw_plates
 from threelp import frames
 from threelp.rotation import from_matrix
 from threelp.walker import Snapshot, StepPlan, Walker
@@ -107,16 +108,8 @@ class PlanMarks:
         if plan is self._shown:
             return
         pos, wxyz = mark_poses(plan, slope)
-        if self._handle is None or len(pos) != len(self._handle.batched_positions):
-            if self._handle is not None:
-                self._handle.remove()
-            v, f = self._mesh
-            self._handle = self._scene.add_batched_meshes_simple(
-                "/world/planned", v, f, batched_wxyzs=wxyz, batched_positions=pos,
-                batched_colors=MARK_COLOR, material="toon3", cast_shadow=False,
-                receive_shadow=False)
-        else:
-            self._handle.batched_positions = pos
-            self._handle.batched_wxyzs = wxyz
-            self._handle.visible = True
+        self._handle = draw_plates(self._scene, self._handle, "/world/planned", self._mesh,
+                                   pos, wxyz, batched_colors=MARK_COLOR, material="toon3",
+                                   cast_shadow=False, receive_shadow=False)
+        self._handle.visible = True
         self._shown = plan

@@ -45,7 +45,7 @@ import viser
 
 import character
 from app.follow import FollowCamera, ground_pose
-from app.footprints import Footprints
+from app.footprints import Footprints, draw_plates
 from app.planned_steps import PlanMarks
 from app.scene_lines import PointLines, RodArrows
 from app.skinned_view import SkinnedSwap, SkinnedView
@@ -228,16 +228,9 @@ class Scene:
         self._prints_slope = float(s.slope)
         self._footprints.add(s)
         pos, wxyz = self._footprints.arrays()
-        if self.prints is None or len(pos) != len(self.prints.batched_positions):
-            if self.prints is not None:
-                self.prints.remove()
-            v, f = self._print_mesh
-            self.prints = self.scene.add_batched_meshes_simple(
-                "/world/footprints", v, f, batched_wxyzs=wxyz, batched_positions=pos,
-                batched_colors=(120, 120, 150), cast_shadow=False)
-        else:
-            self.prints.batched_positions = pos
-            self.prints.batched_wxyzs = wxyz
+        self.prints = draw_plates(self.scene, self.prints, "/world/footprints",
+                                  self._print_mesh, pos, wxyz,
+                                  batched_colors=(120, 120, 150), cast_shadow=False)
         self.prints.visible = self.view.footprints
 
     # -- frame -------------------------------------------------------------------------
