@@ -4,28 +4,29 @@ none are shown while the push acts, and on a slope they lie on the ground."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from app.loop import WalkLoop
+from app.loop import Frame, WalkLoop
 from app.planned_steps import STEPS, plan_text
 from app.scene import Scene, View
 
 
-def _pushed(loop: WalkLoop, scene: Scene | None = None, direction: str = "left"):
-    """Walk 1 s, push 15 % of the weight for 0.2 s; the frames from the push on."""
+def _pushed(loop: WalkLoop, direction: str = "left", frames: int = 240,
+            on_frame: Callable[[Frame], None] | None = None) -> list[Frame]:
+    """Walk 1 s, push 15 % of the weight for 0.2 s; the ``frames`` from the push on
+    (``on_frame`` called with each of them)."""
     for _ in range(60):
-        f = loop.step(1 / 60)
-        if scene is not None:
-            scene.update(f)
+        loop.step(1 / 60)
     loop.requests.push(direction, 15.0, 0.2, 0)
     out = []
-    for _ in range(240):
-        f = loop.step(1 / 60)
-        if scene is not None:
-            scene.update(f)
-        out.append(f)
+    for _ in range(frames):
+        out.append(loop.step(1 / 60))
+        if on_frame is not None:
+            on_frame(out[-1])
     return out
 
 
@@ -54,14 +55,12 @@ def test_the_marks_follow_the_plan_and_hide_while_pushed(server):
     loop = WalkLoop(pose=False)
     scene = Scene(server, loop.walker.model.body)
     seen = []
-    for _ in range(60):
-        f = loop.step(1 / 60)
-        scene.update(f)
-    loop.requests.push("left", 15.0, 0.2, 0)
-    for _ in range(120):
-        f = loop.step(1 / 60)
+
+    def draw(f: Frame) -> None:
         scene.update(f)
         seen.append((bool(f.push.any()), scene.planned.positions.copy(), f.plan))
+
+    _pushed(loop, frames=120, on_frame=draw)
     assert all(len(p) == 0 for acting, p, _ in seen if acting)
     after = [(p, plan) for acting, p, plan in seen if not acting and plan is not None]
     assert after and all(np.allclose(p, plan.footholds) for p, plan in after)
