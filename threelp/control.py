@@ -336,10 +336,11 @@ class TimeProjection(CopBox):
 
     def _plan(self, Q: np.ndarray, t: float, tau: float, foot: np.ndarray | None,
               current: np.ndarray | None, search: bool, force: np.ndarray | None = None,
-              turn: float = 0.0, cross: float = 0.0) -> Plan:
+              turn: float = 0.0, cross: float = 0.0, side_step: bool | None = None
+              ) -> Plan:
         if turn != 0.0:  # the frame yaws at the landing: around the turning orbit
             return self.turns.plan(self, Q, t, tau, foot, current, search, force, turn,
-                                   cross)
+                                   cross, side_step)
         g = self.gait
         tp = min(t, g.t_stride)  # the nominal orbit ends there: project from its end
         G = self.flow._map(tp)
@@ -351,12 +352,13 @@ class TimeProjection(CopBox):
         held = np.zeros(8) if current is None else current
         target = self.A_cl @ E
         # time projection at the planned landing, unless a limit is in the way
-        plan, _, pen = self.planner.plan(Q, t, tau, held, target, dU_tp, False, force, turn)
+        plan, _, pen = self.planner.plan(Q, t, tau, held, target, dU_tp, False, force, turn,
+                                         side_step=side_step)
         if not (search and pen > LIMIT_TOLERANCE):
             return plan
         # pushed, or a limit in the way: capture stepping with the landing time free
         return self.planner.plan(Q, t, tau, held, target, dU_tp, True, force, turn,
-                                 cross=cross)[0]
+                                 cross=cross, side_step=side_step)[0]
 
     def _layout(self, hip_free: bool, knot: bool = False
                 ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the
   lengths of the stance foot, since between samples the swing foot moves several cm: the
   swing leg must not pass through the stance leg;
 - a crossed landing (in front of or behind the stance foot) at most ``CROSS`` foot lengths
-  across;
+  across (a side-stepping stride's free landing not across at all: ``threelp.stepping``);
 - the effective capture point after the landing (``threelp.capturability``, the double
   support's load transfer counted) inside ``CAPTURE_MARGIN`` of the pendulum's capture
   region of the new stance foot when the steps after it side-step (no crossover: the
@@ -49,7 +49,8 @@ from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 if TYPE_CHECKING:
     from threelp.gait import Gait
 
-__all__ = ["AHEAD", "FEET_MARGIN", "PENALTY", "SAMPLE_REACH", "SIDE", "StepLimits", "limit_rows"]
+__all__ = ["AHEAD", "FALL_WEIGHT", "FEET_MARGIN", "PENALTY", "SAMPLE_REACH", "SIDE",
+           "StepLimits", "limit_rows"]
 
 STEP_MARGIN = 0.99  # landing steps inside 99 % of the limits
 STATE_MARGIN = 0.98  # pelvis and swing foot inside 98 % of their limits
@@ -58,10 +59,11 @@ CAPTURE_MARGIN = 0.6  # share of the pendulum's capture region a landing may use
 NOMINAL_MARGIN = 0.01  # [m] a soft limit clears the gait's own values by this
 FEET_MARGIN = 0.005  # [m] the feet are planned this far inside where they collide
 BOX_WEIGHT = 10.0  # the CoP box rows weigh this much more than the other limits
-CROSS_WEIGHT = 100.0  # and the crossed-landing row
-STEP_WEIGHT = 100.0  # the landing step rows: a step beyond the limits is a fall
-STATE_WEIGHT = 100.0  # the pelvis and swing-foot rows: beyond them is a fall
-FEET_WEIGHT = 100.0  # the feet passing through each other is a collision
+FALL_WEIGHT = 100.0  # the rows beyond which the walker falls (or its feet collide)
+CROSS_WEIGHT = FALL_WEIGHT  # and the crossed-landing row
+STEP_WEIGHT = FALL_WEIGHT  # the landing step rows: a step beyond the limits is a fall
+STATE_WEIGHT = FALL_WEIGHT  # the pelvis and swing-foot rows: beyond them is a fall
+FEET_WEIGHT = FALL_WEIGHT  # the feet passing through each other is a collision
 CAPTURE_ROW_WEIGHT = 0.1  # the capture-region rows yield first: the next steps catch up
 UNBOUNDED = 1e6  # [m] the bound of a row a candidate does not have
 ARC = 1.0  # x foot width: a pushed swing keeps this near the chord from start to landing
@@ -147,12 +149,14 @@ class StepLimits:
 
     def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                      force: np.ndarray | None, Cc: np.ndarray,
-                     crossing: np.ndarray | None = None, start: float | None = None
+                     crossing: np.ndarray | None = None, start: float | None = None,
+                     own_side: bool = False
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Soft constraints ``G z <= h`` ((n, m, nz), (n, m)) of all candidates, their
         weights (m,) and the indices of the no-crossing rows (one per sample); ``start``
         [m]: the swing foot's ``SIDE`` offset now, the start of the chord a bent swing
-        keeps near (``None``: no knot, no band)."""
+        keeps near (``None``: no knot, no band); ``own_side``: the free landing (crossing
+        0, or every candidate without ``crossing``) not across the stance foot at all."""
         n, k, _, nz = qz.shape
         side = SIDE @ qz  # (n, k, nz)
         rows = [(self.Cs @ qz).reshape(n, -1, nz), self.Cl @ qz[:, -1], Cc @ qz[:, -1],
@@ -161,10 +165,14 @@ class StepLimits:
         # a push that goes on shifts the capture region by its equivalent CoP offset a / w^2
         shift = np.zeros(4) if force is None else \
             np.repeat(force / (self.mass * self.w_lip ** 2), 2) * np.array([1, -1, 1, -1])
+        across = self.cross - FEET_MARGIN  # how far across a landing may be [m]
+        if own_side:
+            across = -FEET_MARGIN if crossing is None else \
+                np.where(crossing == 0.0, -FEET_MARGIN, across)
         bounds = [(self.bs[None, None, :] - qc @ self.Cs.T).reshape(n, -1),
                   self.bl - qc[:, -1] @ self.Cl.T,
                   self.bc - qc[:, -1] @ Cc.T - shift / self.h1,
-                  ((self.cross - FEET_MARGIN - qc[:, -1] @ SIDE) / self.h1)[:, None],
+                  ((across - qc[:, -1] @ SIDE) / self.h1)[:, None],
                   (-(self.w_min + FEET_MARGIN) - qc @ SIDE) / self.h1]
         # the CoP box, as stiff soft rows scaled by the box size (the walker clips exactly)
         fin = np.flatnonzero(np.isfinite(lo) & np.isfinite(hi))

@@ -32,7 +32,18 @@ clear of the stance foot), which the convex QP cannot choose by itself; so captu
 stepping solves every landing time three times: free, landing at least a foot length
 ahead of the stance foot, and at least a foot length behind it (a crossover in front
 or behind, where the legs do not collide); a crossover is taken only when the best free
-landing meets a limit (penalty above ``CROSSOVER_PENALTY``).
+landing meets a limit (penalty above ``CROSSOVER_PENALTY``).  A push the planner first
+meets late in the single support (past ``SIDE_STEP_SHARE`` of ``t_ss``; decided at the
+stride's first capture plan and held for the stride, ``Plan.side_step``) is caught with a
+side-step: the free landing stays on its own side of the stance foot, and a crossover is
+taken only where the side-step would break a fall limit, the limits that are not a fall
+(the capture region, the CoP box) counted at ``SIDE_STEP_SOFT`` toward the threshold.
+Late in the swing a crossover needs the longest swing to go around the stance foot, and
+the legs are left crossed for the next step: measured on the default walk, 0.2 s pushes
+toward the stance foot at 60 % of the stride fell at 20-26 and 28 N s (crossed landings
+after 1.15-1.5 t_ss) while 27-42 N s were caught; with the side-step every push up to 42
+N s is caught, and the other cells, the 36 acceptance pushes and the 72 pushed turns are
+as before (the share anywhere in 0.3-0.5 t_ss gives the same).
 
 All candidates are solved together: a batched semismooth Newton iteration on the active
 constraints (each pass one small linear solve per candidate, ``QP_PASSES`` at most: fewer
@@ -49,7 +60,7 @@ import numpy as np
 
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.landing_maps import LandingMaps
-from threelp.step_limits import AHEAD, PENALTY, SAMPLE_REACH, SIDE, StepLimits
+from threelp.step_limits import AHEAD, FALL_WEIGHT, PENALTY, SAMPLE_REACH, SIDE, StepLimits
 from threelp.swing_knot import LATE_SHARE, Knot, Plan, knot_times
 from threelp.yaw import landing_map
 
@@ -67,13 +78,16 @@ QP_PASSES = 20  # semismooth Newton passes on the soft constraints' active sets
 LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized objective
 VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
 CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
+SIDE_STEP_SHARE = 0.4  # share of t_ss: a push first met later than this is side-stepped
+SIDE_STEP_SOFT = 0.1  # ... where the limits that are not a fall count this share
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
 class _Candidates(NamedTuple):
     """The solved candidates of one plan: landing times, knots (``None``: no knot),
-    crossover variants (``None``: none), ``u = u0 + Uz z``, cost and penalty."""
+    crossover variants (``None``: none), ``u = u0 + Uz z``, cost, penalty and the
+    penalty's share from the limits that are a fall."""
 
     taus: np.ndarray
     knots: np.ndarray | None
@@ -83,6 +97,7 @@ class _Candidates(NamedTuple):
     z: np.ndarray
     J: np.ndarray
     pen: np.ndarray
+    fall: np.ndarray
 
 
 class StepPlanner(StepLimits, LandingMaps):
@@ -108,8 +123,8 @@ class StepPlanner(StepLimits, LandingMaps):
     def plan(self, Q: np.ndarray, t: float, tau: float, current: np.ndarray,
              target: np.ndarray, anchor: np.ndarray, search: bool,
              force: np.ndarray | None = None, turn: float = 0.0,
-             landing: np.ndarray | None = None, cross: float = 0.0
-             ) -> tuple[Plan, float, float]:
+             landing: np.ndarray | None = None, cross: float = 0.0,
+             side_step: bool | None = None) -> tuple[Plan, float, float]:
         """``(Plan, J, penalty)``: the inputs from stride time ``t`` on, the landing time and
         (capture stepping) the swing hip's knot (``threelp.swing_knot``).
 
@@ -119,9 +134,12 @@ class StepPlanner(StepLimits, LandingMaps):
         ``turn`` [rad]: the next frame's yaw at the landing; ``landing`` (12): the reference
         orbit's landing state in this frame (the turning orbit's; ``None``: the gait's),
         whose capture offset capture stepping aims at; ``cross``: the crossover planned so
-        far (``Plan.cross``)."""
+        far (``Plan.cross``); ``side_step``: whether this stride side-steps (``Plan.side_step``;
+        ``None``: not decided yet, the first capture plan decides)."""
         s0 = max(t - self.t_ds, 0.0)
         late = tau - s0 < self.r_min or s0 > LATE_SHARE * tau
+        if search and not late and side_step is None:  # the push met now: early or late
+            side_step = s0 > SIDE_STEP_SHARE * self.t_ss
         if late or not search:
             taus = np.array([tau])
         else:
@@ -138,17 +156,20 @@ class StepPlanner(StepLimits, LandingMaps):
             walk = float(np.sign(self.end @ AHEAD)) or 1.0
             signs = [0.0] + [walk * v for v in VARIANTS]
         rows = self._landing_rows(turn, landing)
-        args = (Q, t, s0, late, search, knot, current, target, anchor, force, rows)
-        return self._select(self._candidates(taus, signs, *args), tau, cross, current)
+        # side-stepping, the free landing stays on its own side (held crossovers cross)
+        own = bool(side_step) and (signs is not None or cross == 0.0)
+        args = (Q, t, s0, late, search, knot, current, target, anchor, force, rows, own)
+        return self._select(self._candidates(taus, signs, *args), tau, cross, current,
+                            side_step)
 
     def _candidates(self, taus: np.ndarray, signs: list[float] | None, Q: np.ndarray,
                     t: float, s0: float, late: bool, search: bool, knot: bool,
                     current: np.ndarray, target: np.ndarray, anchor: np.ndarray,
                     force: np.ndarray | None,
-                    rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]
-                    ) -> _Candidates:
+                    rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
+                    own_side: bool = False) -> _Candidates:
         """Every landing time ``taus`` as each crossover variant of ``signs`` (``None``:
-        none), solved."""
+        none), solved; ``own_side``: the free landing on its own side of the stance foot."""
         if knot:
             knots = knot_times(s0, taus, self.r_min)
             Phi, Pw = self.knot_maps(t, taus, SAMPLES, knots)
@@ -171,24 +192,27 @@ class StepPlanner(StepLimits, LandingMaps):
             anchor = np.concatenate([anchor, np.zeros(2)])
         free, S, rw, lo_z, hi_z = self.layouts["knot" if knot else not late]
         u0, Uz, ok = self._inputs(q0[:, -1], Qu[:, -1], free, S, late, current)
-        z, J, pen = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target, anchor,
-                                force, search, rows, crossing,
-                                float(SIDE @ Q) if knot else None)
+        z, J, pen, fall = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target,
+                                      anchor, force, search, rows, crossing,
+                                      float(SIDE @ Q) if knot else None, own_side)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
-        return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen)
+        return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen, fall)
 
-    def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray
-                ) -> tuple[Plan, float, float]:
+    def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray,
+                side_step: bool | None = None) -> tuple[Plan, float, float]:
         """The least-cost candidate: a crossover only where the free landing meets a
-        limit, and the landing planned so far unless another is better by ``HOLD``."""
+        limit (side-stepping: a fall limit, the others counted at ``SIDE_STEP_SOFT``), and
+        the landing planned so far unless another is better by ``HOLD``."""
         J, crossing = c.J, c.crossing
         if crossing is not None:
             free_best = np.flatnonzero(crossing == 0.0)[np.argmin(J[crossing == 0.0])]
-            if c.pen[free_best] <= CROSSOVER_PENALTY:
+            need = c.fall + SIDE_STEP_SOFT * (c.pen - c.fall) if side_step else c.pen
+            if need[free_best] <= CROSSOVER_PENALTY:
                 J = np.where(crossing == 0.0, J, np.inf)
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts
-            return Plan(np.asarray(current, dtype=float).copy(), tau), np.inf, np.inf
+            return Plan(np.asarray(current, dtype=float).copy(), tau,
+                        side_step=side_step), np.inf, np.inf
         i = int(np.argmin(J))
         # the landing planned so far stays unless another is better by HOLD (a plan that
         # flips between near-equal landings from frame to frame jerks the feet and forces)
@@ -202,7 +226,8 @@ class StepPlanner(StepLimits, LandingMaps):
         bend = Knot(float(c.knots[i]), u[8:10]) if c.knots is not None and \
             np.isfinite(c.knots[i]) else None
         side = 0.0 if crossing is None else float(crossing[i])
-        return Plan(u[:8], float(c.taus[i]), bend, side), float(J[i]), float(c.pen[i])
+        return (Plan(u[:8], float(c.taus[i]), bend, side, side_step), float(J[i]),
+                float(c.pen[i]))
 
     def _landing_rows(self, turn: float, landing: np.ndarray | None
                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
@@ -246,10 +271,11 @@ class StepPlanner(StepLimits, LandingMaps):
                free: list[int], target: np.ndarray, anchor: np.ndarray,
                force: np.ndarray | None, capture: bool,
                rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
-               crossing: np.ndarray | None = None, start: float | None = None
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               crossing: np.ndarray | None = None, start: float | None = None,
+               own_side: bool = False
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The penalized QPs of all candidates at once (``q0`` (n, k, 12), ``Qu``
-        (n, k, 12, 8)): ``(z (n, nz), J (n,), penalty (n,))``."""
+        (n, k, 12, 8)): ``(z (n, nz), J (n,), penalty (n,), its fall-limit part (n,))``."""
         qz = Qu @ Uz[:, None]  # (n, k, 12, nz)
         qc = q0 + (Qu @ u0[:, None, :, None])[..., 0]  # (n, k, 12)
         n, _, _, nz = qz.shape
@@ -258,7 +284,7 @@ class StepPlanner(StepLimits, LandingMaps):
         a = qc[:, -1] @ L.T - a0 if a0 is not None else (qc[:, -1] - self.end) @ L.T  # (n, 6)
         if nz == 0:  # nothing left to choose (hip-only design, late in the swing)
             r = (target - a) @ V.T
-            return np.zeros((n, 0)), np.einsum("ni,ni->n", r, r), np.zeros(n)
+            return np.zeros((n, 0)), np.einsum("ni,ni->n", r, r), np.zeros(n), np.zeros(n)
         B = L @ qz[:, -1]  # (n, 6, nz)
         RS = rw[:, None] * S
         if capture:  # land where the capture point goes, less the nominal offset (DCM)
@@ -274,16 +300,18 @@ class StepPlanner(StepLimits, LandingMaps):
             A1 = np.concatenate([V @ B, np.broadcast_to(RS, (n, *RS.shape))], axis=1)
             b1 = np.concatenate([(target - a) @ V.T,
                                  np.broadcast_to(rw * anchor[free], (n, nz))], axis=1)
-        G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing, start)
+        G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing, start,
+                                           own_side)
         return self._minimize(A1, b1, G, h, wt, side, qc @ AHEAD, AHEAD @ qz, a0 is not None)
 
     def _minimize(self, A1: np.ndarray, b1: np.ndarray, G: np.ndarray, h: np.ndarray,
                   wt: np.ndarray, side: np.ndarray, ahead: np.ndarray, ahead_z: np.ndarray,
-                  turning: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  turning: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``min |A1 z - b1|^2 + rho sum w max(0, G z - h)^2`` per candidate by the
         semismooth Newton passes on the active rows (module docstring); the no-crossing
         rows ``side`` count only where the swing foot (``ahead`` (n, k) + ``ahead_z`` z
-        ahead of the stance foot) overlaps it.  ``(z (n, nz), J (n,), penalty (n,))``."""
+        ahead of the stance foot) overlaps it.  ``(z (n, nz), J (n,), penalty (n,), its
+        part from the rows that are a fall (n,))``."""
         A1t = A1.transpose(0, 2, 1)
         H0 = 2.0 * (A1t @ A1)
         f0 = 2.0 * (A1t @ b1[..., None])
@@ -317,8 +345,9 @@ class StepPlanner(StepLimits, LandingMaps):
                 enabled = merit(z)[1]
         v = np.maximum((G @ z)[..., 0] - h, 0.0) * (enabled if turning else used)
         pen = PENALTY * ((v * v) @ wt)
+        fall = PENALTY * ((v * v) @ np.where(wt >= FALL_WEIGHT, wt, 0.0))
         r = (A1 @ z)[..., 0] - b1
-        return z[..., 0], np.sum(r * r, axis=1) + pen, pen
+        return z[..., 0], np.sum(r * r, axis=1) + pen, pen, fall
 
     @staticmethod
     def _line_search(merit, z: np.ndarray, step: np.ndarray, J: np.ndarray

@@ -57,12 +57,16 @@ class Knot(NamedTuple):
 class Plan(NamedTuple):
     """``TimeProjection.plan``: the correction ``dU`` (``dR[:8]`` [N m]) from now on, the
     single support ``tau`` [s] to land after, the swing hip's ``knot`` (or ``None``) and
-    which crossover the landing is (``cross``, held by later re-plans like ``tau``)."""
+    which crossover the landing is (``cross``, held by later re-plans like ``tau``), and
+    whether the stride side-steps a push met late in its single support (``side_step``,
+    held for the stride; ``None`` until capture stepping first plans it:
+    ``threelp.stepping``)."""
 
     dU: np.ndarray
     tau: float
     knot: Knot | None = None
     cross: float = 0.0  # the landing's crossover: +1 / -1 clear ahead / behind, 0 none
+    side_step: bool | None = None
 
 
 def knot_times(s0: float, taus: np.ndarray, r_min: float) -> np.ndarray:

@@ -195,7 +195,8 @@ class TurnMaps:
 
     def plan(self, ctrl: TimeProjection, Q: np.ndarray, t: float, tau: float,
              foot: np.ndarray | None, current: np.ndarray | None, search: bool,
-             force: np.ndarray | None, a: float, cross: float = 0.0) -> Plan:
+             force: np.ndarray | None, a: float, cross: float = 0.0,
+             side_step: bool | None = None) -> Plan:
         """``TimeProjection.plan`` for a stride that lands yawed by ``a`` [rad]: the time
         projection around the turning orbit, ``dU_tp = dU_a - K (E - E_a)``, the next error
         to approach its image ``A_a E + B_a dU_tp + c_a``, the planner taking the next
@@ -215,8 +216,9 @@ class TurnMaps:
         held = np.zeros(8) if current is None else current
         target = A @ E + B @ dU_tp + c
         planner = ctrl.planner
-        plan, _, pen = planner.plan(Q, t, tau, held, target, dU_tp, False, force, a, landing)
+        plan, _, pen = planner.plan(Q, t, tau, held, target, dU_tp, False, force, a, landing,
+                                    side_step=side_step)
         if not (search and pen > LIMIT_TOLERANCE):
             return plan
         return planner.plan(Q, t, tau, held, target, dU_tp, True, force, a, landing,
-                            cross)[0]
+                            cross, side_step)[0]

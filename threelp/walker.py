@@ -129,6 +129,7 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         self.dU = np.zeros(8)
         self._knot: tuple[float, np.ndarray] | None = None  # (stride time [s], dU from then)
         self._cross = 0.0  # the planned landing's crossover (threelp.swing_knot.Plan)
+        self._side_step: bool | None = None  # and whether the stride side-steps a push
         self._disturbed = False
         self._observing = False  # a disturbance observer runs while pushes act
         self._force_seen: np.ndarray | None = None
@@ -247,8 +248,9 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         share = self.swing_share
         plan = self.controller._plan(self._frame(self.q), self.t, self.t_ss, self.foot_error,
                                      self.dU if self.t > 0 else None, True, F,
-                                     -self.d * self.turn, self._cross if self.t > 0 else 0.0)
-        self.t_ss, self._cross = plan.tau, plan.cross
+                                     -self.d * self.turn, self._cross if self.t > 0 else 0.0,
+                                     self._side_step if self.t > 0 else None)
+        self.t_ss, self._cross, self._side_step = plan.tau, plan.cross, plan.side_step
         if self.t > self.gait.t_ds:  # the rest of the swing spreads over the new landing
             self._share_at = (self.t, share)
         self.dU = self.controller._clip(plan.dU)

@@ -99,28 +99,45 @@ def test_a_pushed_swing_goes_around_the_stance_foot_close_to_its_chord() -> None
 
 
 SMALLER = 0.15  # x weight, for 0.2 s: half the 30 % x 0.2 s acceptance push (20.6 N s)
-HOLES = {  # (direction, onset): a push smaller than one caught that falls (measured)
-    ("right", 0.6): "toward the stance foot late in the stride, 0.2 s pushes fall at 20-26, "
-    "28 and 50-58 N s while 27, 30-48 and 60-65 N s are caught: the landing time and the "
-    "crossing flip between neighbouring impulses (18 N s: a quick crossed landing; 22 N s: "
-    "a crossed landing after the longest swing, 1.5 t_ss, and the next step too late; 30 N "
-    "s: a quick side-step, then a wide one)",
-}
 
 
-@pytest.mark.parametrize("direction, onset", [
-    pytest.param(d, o, marks=pytest.mark.xfail(strict=True, reason=HOLES[(d, o)]))
-    if (d, o) in HOLES else (d, o) for d in DIRECTIONS for o in ONSETS])
+@pytest.mark.parametrize("direction, onset", [(d, o) for d in DIRECTIONS for o in ONSETS])
 def test_a_push_half_the_size_of_the_acceptance_push_is_caught(direction: str,
                                                                 onset: float) -> None:
     """No falls at smaller pushes (issue 14): 15 % of the weight for 0.2 s, half the 30 %
     acceptance push, at its force and 2 % either side (``SCALES``).  Survival is not
-    monotone in the impulse (``HOLES``), so the scan's largest survived impulse, found by
-    bisection, is not a guarantee below it."""
+    monotone in the impulse (``docs/facts.md``), so the scan's largest survived impulse,
+    found by bisection, is not a guarantee below it."""
     for scale in SCALES:
         fall, w = push_trial(direction, onset, scale * SMALLER * WEIGHT, 0.2, strides=12)
         assert fall is None, (scale, fall)
         assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
+
+
+@pytest.mark.parametrize("impulse", [20.0, 22.0, 24.0, 26.0, 28.0])
+def test_a_push_met_late_in_the_swing_is_side_stepped(impulse: float) -> None:
+    """Pushed toward the stance foot at 60 % of the stride (0.2 s), the planner meets the
+    push past ``SIDE_STEP_SHARE`` of the single support and side-steps: the swing lands on
+    its own side of the stance foot.  Crossing over in front instead (after the longest
+    swing, 1.15-1.5 t_ss) left the legs crossed for the next step, and these pushes fell
+    while 27 and 29-42 N s were caught (measured before the side-step rule)."""
+    landings: list[float] = []
+    last = {"stride": None, "state": None}
+
+    def watch(w: threelp.Walker) -> None:
+        s = w.state
+        if last["stride"] is not None and w.stride != last["stride"]:
+            old = last["state"]  # the old stance foot, and the foot that just landed
+            rel = s.stance_foot[:2] - old.stance_foot[:2]
+            c, si = np.cos(old.heading), np.sin(old.heading)
+            beside = -si * rel[0] + c * rel[1]
+            landings.append(float(beside if old.support == "right" else -beside))
+        last["stride"], last["state"] = w.stride, s
+
+    fall, w = push_trial("right", 0.6, impulse / 0.2, 0.2, strides=12, watch=watch)
+    assert fall is None, fall
+    assert np.abs(w.errors[-1]).max() < 1e-3  # back on the gait
+    assert landings[0] > 0.0  # the first landing on its own side: no crossover
 
 
 @pytest.mark.parametrize("impulse", [96.0, 100.0, 106.0])
