@@ -41,8 +41,8 @@ taken only where the side-step would break a fall limit, the limits that are not
 Late in the swing a crossover needs the longest swing to go around the stance foot, and
 the legs are left crossed for the next step: measured on the default walk, 0.2 s pushes
 toward the stance foot at 60 % of the stride fell at 20-26 and 28 N s (crossed landings
-after 1.15-1.5 t_ss) while 27-42 N s were caught; with the side-step every push up to 42
-N s is caught, and the other cells, the 36 acceptance pushes and the 72 pushed turns are
+after 1.15-1.5 t_ss) while 27 and 29-42 N s were caught; with the side-step every push up
+to 42 N s is caught, and the other cells, the 36 acceptance pushes and the 72 pushed turns are
 as before (the share anywhere in 0.3-0.5 t_ss gives the same).
 
 All candidates are solved together: a batched semismooth Newton iteration on the active
