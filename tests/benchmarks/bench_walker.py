@@ -118,6 +118,17 @@ def benchmarks(h: Harness) -> None:
     push_scan()
 
 
+def _hip_peak(direction: str, onset: float, force: float) -> float:
+    """The largest swing-hip torque [N m] (either axis) while catching a 0.2 s push."""
+    peak = [0.0]
+
+    def watch(w: Walker) -> None:
+        peak[0] = max(peak[0], float(np.abs(w.snapshot().hip_torque).max()))
+
+    push_trial(direction, onset, force, 0.2, watch=watch)
+    return peak[0]
+
+
 def push_scan() -> None:
     """The issue 14 table: falls at the acceptance pushes and the largest 0.2 s push
     survived per direction and onset, as a ratio of the capturability bound (the load
@@ -127,7 +138,9 @@ def push_scan() -> None:
     of the walker's inputs over two strides, the push known, unbounded hip torque and at
     most ``HUMAN_HIP`` N m/kg), with its share of the pendulum's bound.  Survival is not
     monotone in the impulse: "all up to" is the impulse up to which every push on a 1 N s
-    grid is caught (what a user can count on), "survived" the bisection's."""
+    grid is caught (what a user can count on), "survived" the bisection's; "hip" is the
+    largest swing-hip torque [N m/kg] the walker uses to catch the "all up to" push (a
+    person's peak is about ``HUMAN_HIP``: beyond it the catch is not a human one)."""
     gait, ctrl = GaitParameters().solved()
     W = gait.model.weight
     pushes = {"10%x0.5s": (0.10, 0.5), "15%x0.5s": (0.15, 0.5), "30%x0.2s": (0.30, 0.2)}
@@ -137,7 +150,7 @@ def push_scan() -> None:
           + f"{'all up to':>10}{'ratio':>7}"
           + f"{'survived':>10}{'bound':>7}{'ratio':>7}{'Koolen':>8}{'ratio':>7}"
           + f"{'no-cross':>9}{'ratio':>7}{'3LP':>6}{'ratio':>7}{'of LIP':>7}"
-          + f"{'3LP<=hip':>9}{'of LIP':>7}")
+          + f"{'3LP<=hip':>9}{'of LIP':>7}{'hip':>6}")
     falls = {k: 0 for k in pushes}
     ratios: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
     counted: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
@@ -158,6 +171,7 @@ def push_scan() -> None:
             high = min(koolen / 0.2, PUSH_LIMIT * W)
             survived = largest_survived(d, o, 0.2, high) * 0.2
             every = caught_up_to(d, o, 0.2, high, 1.0 / 0.2) * 0.2
+            hip = _hip_peak(d, o, every / 0.2) / gait.model.body.mass
             ratios[d].append(survived / bound)
             counted[d].append(every / bound)
             print(f"{d:<10}{o:>6.1f}  " + "".join(f"{r:>10}" for r in row)
@@ -166,8 +180,11 @@ def push_scan() -> None:
                   + f"{koolen:>8.0f}{survived / koolen:>7.2f}"
                   + f"{nocross:>9.0f}{survived / nocross:>7.2f}"
                   + f"{own:>6.0f}{survived / own:>7.2f}{own / bound:>7.2f}"
-                  + f"{human:>9.0f}{human / bound:>7.2f}", flush=True)
+                  + f"{human:>9.0f}{human / bound:>7.2f}{hip:>6.1f}", flush=True)
     print("falls of 12: " + ", ".join(f"{k} {v}" for k, v in falls.items()))
+    calm = _hip_peak("forward", 0.0, 0.0) / gait.model.body.mass
+    print(f"swing-hip torque walking undisturbed: {calm:.1f} N m/kg (a person's peak about "
+          f"{HUMAN_HIP:g})")
     print("ratio to the bound (min over onsets): " + ", ".join(
         f"{d} {min(r):.2f}" for d, r in ratios.items()))
     print("every push caught up to, ratio to the bound (min over onsets): " + ", ".join(
