@@ -12,13 +12,23 @@ from collections.abc import Callable
 import numpy as np
 
 from threelp.errors import FallError
-from threelp.walker import GaitParameters, Walker
+from threelp.walker import GaitParameters, Walker, WalkerState
 
-__all__ = ["DIRECTIONS", "ONSETS", "caught_up_to", "largest_survived", "push_trial", "swing_pass"]
+__all__ = ["DIRECTIONS", "ONSETS", "caught_up_to", "from_stance", "largest_survived", "push_trial",
+           "swing_pass"]
 
 DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0),
               "right": (0.0, -1.0)}
 ONSETS = (0.0, 0.3, 0.6)
+
+
+def from_stance(s: WalkerState, point: np.ndarray) -> tuple[float, float]:
+    """``(ahead, beside)`` [m] of ``point`` from the stance foot of ``s`` along its heading:
+    ``beside`` positive on the swing foot's own side (negative: across the stance foot)."""
+    rel = point[:2] - s.stance_foot[:2]
+    c, si = np.cos(s.heading), np.sin(s.heading)
+    ahead, beside = c * rel[0] + si * rel[1], -si * rel[0] + c * rel[1]
+    return float(ahead), float(beside if s.support == "right" else -beside)
 
 
 def swing_pass(w: Walker) -> float | None:
@@ -28,12 +38,10 @@ def swing_pass(w: Walker) -> float | None:
     s = w.state
     if s.phase != "single":
         return None
-    rel = s.swing_foot[:2] - s.stance_foot[:2]
-    c, si = np.cos(s.heading), np.sin(s.heading)
-    ahead, beside = c * rel[0] + si * rel[1], -si * rel[0] + c * rel[1]
+    ahead, beside = from_stance(s, s.swing_foot)
     if abs(ahead) >= w.model.body.foot_length:
         return None
-    return float(beside if s.support == "right" else -beside)
+    return beside
 
 
 def push_trial(direction: str, onset: float, force: float, duration: float, *,

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import threelp
-from tests.threelp.push_trials import DIRECTIONS, ONSETS, push_trial, swing_pass
+from tests.threelp.push_trials import DIRECTIONS, ONSETS, from_stance, push_trial, swing_pass
 from threelp import GaitParameters
 from threelp.capturability import FOOT_WIDTH
 
@@ -127,11 +127,8 @@ def test_a_push_met_late_in_the_swing_is_side_stepped(impulse: float) -> None:
     def watch(w: threelp.Walker) -> None:
         s = w.state
         if last["stride"] is not None and w.stride != last["stride"]:
-            old = last["state"]  # the old stance foot, and the foot that just landed
-            rel = s.stance_foot[:2] - old.stance_foot[:2]
-            c, si = np.cos(old.heading), np.sin(old.heading)
-            beside = -si * rel[0] + c * rel[1]
-            landings.append(float(beside if old.support == "right" else -beside))
+            # the foot that just landed, beside the old stance foot
+            landings.append(from_stance(last["state"], s.stance_foot)[1])
         last["stride"], last["state"] = w.stride, s
 
     fall, w = push_trial("right", 0.6, impulse / 0.2, 0.2, strides=12, watch=watch)
