@@ -27,6 +27,15 @@ program (``scipy.optimize.milp``):
   region of the new stance foot (``capturability.capture_regions``, crossovers allowed):
   from there the pendulum bound takes over.
 
+With ``crossover=False`` the question is asked of side-steps only: every swing a foot
+width on its own side of the stance foot at every sample (no binaries: a linear program
+per timing) and the pendulum's side-step capture region at the end.  Measured on the
+default walk (0.2 s pushes toward the stance foot at 0 / 30 / 60 % of the stride): 23 /
+34 / 40 N s with side-steps only (35 at 30 % with three strides), 48 / 77 / 76 with
+crossovers, against the walker's 26 / 30 / 42 caught: toward the stance foot the walker
+catches about what side-steps can, and the acceptance's 41 N s push at 0 and 30 % needs a
+crossover (or a landing in line with the stance foot, a foot length ahead or behind).
+
 The push acts on the pelvis in the world frame (mirrored into each stride's right-stance
 frame) from the onset for its duration, across landings if it lasts that long.  The
 bound is an upper bound on what the walker can do with its inputs (the walker re-plans
@@ -152,9 +161,10 @@ def _hip_rows(lp: _Rows, R: np.ndarray, k: int, s: np.ndarray, tau: float, sk: f
 
 def _limits(lp: _Rows, ctrl: TimeProjection, states: list[np.ndarray], k: int,
             has_knot: bool, last: bool, region: np.ndarray, offset: np.ndarray,
-            binaries: int) -> None:
+            binaries: int | None) -> None:
     """Stride ``k``'s rows (module docstring); the binaries of its samples start at
-    column ``binaries``."""
+    column ``binaries`` (``None``: side-steps only, the swing foot a foot width on its own
+    side at every sample, no binaries)."""
     pl = ctrl.planner
     h1 = pl.h1
     Lx, Ly = STEP_LENGTH_LIMIT * h1, STEP_WIDTH_LIMIT * h1
@@ -163,6 +173,9 @@ def _limits(lp: _Rows, ctrl: TimeProjection, states: list[np.ndarray], k: int,
         lp.add(A[3] - A[5], -Ly, Ly)
         lp.add(A[0] - A[2], -Lx, Lx)  # swing foot from the pelvis
         lp.add(A[1] - A[3], -Lx, Lx)
+        if binaries is None:  # side-stepping: beside (own side, +y) at every sample
+            lp.add(A[1] - A[5], pl.w_min, np.inf)
+            continue
         # beside (own side, +y in the right-stance frame), ahead or behind: one of three
         b = binaries + 3 * j
         for c, form, bound in ((0, A[1] - A[5], pl.w_min), (1, A[0] - A[4], pl.clear),
@@ -213,14 +226,15 @@ class RecoveryPlan:
 
 
 def _solve(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: float,
-           taus: tuple[float, ...], hip_limit: float | None) -> RecoveryPlan | None:
+           taus: tuple[float, ...], hip_limit: float | None, crossover: bool
+           ) -> RecoveryPlan | None:
     """One MILP: the strides with landing times ``taus``."""
     g = ctrl.gait
     n = len(taus)
     nv = NV * n
-    nb = 3 * SAMPLES * n
+    nb = 3 * SAMPLES * n if crossover else 0
     lp = _Rows(nv + nb)
-    lim = limits(g)
+    lim = limits(g, crossover=crossover)
     region = capture_regions(lim)[:, 1]  # the left foot stands next (right-stance frame)
     offset = landing_offset(lim)
     t0 = onset * g.t_stride
@@ -238,7 +252,7 @@ def _solve(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: floa
         forms.append(states)
         knots.append(sk)
         _limits(lp, ctrl, states, k, bool(np.isfinite(sk)), k == n - 1, region, offset,
-                nv + 3 * SAMPLES * k)
+                nv + 3 * SAMPLES * k if crossover else None)
         A = mirror_Q(land(states[-1]).T).T  # landed: the next stride's right-stance frame
         clock += g.t_ds + tau - start
     integrality = np.concatenate([np.zeros(nv), np.ones(nb)])
@@ -255,13 +269,15 @@ def _solve(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: floa
 
 
 def recovery_plan(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: float,
-                  strides: int = STRIDES, hip_limit: float | None = None
-                  ) -> RecoveryPlan | None:
+                  strides: int = STRIDES, hip_limit: float | None = None, *,
+                  crossover: bool = True) -> RecoveryPlan | None:
     """Some plan of ``strides`` strides (``TIMINGS`` landing times each) that survives
     ``force`` [N] (x, y, world frame of the right-stance stride) for ``duration`` [s] from
     ``onset`` (share of the stride) of ``ctrl``'s gait (module docstring), or ``None``.
     ``hip_limit`` [N m]: the swing hip's torque per axis stays within it (``None``: as the
-    walker, unbounded)."""
+    walker, unbounded); ``crossover=False``: side-steps only (every swing a foot width on
+    its own side of the stance foot at every sample, and the pendulum's side-step capture
+    region at the end)."""
     force = check_array("force", force, shape=(2,))
     duration = check_range("duration", duration, 0.0, 5.0, "s", open_low=True)
     onset = check_range("onset", onset, 0.0, 0.95)
@@ -275,21 +291,25 @@ def recovery_plan(ctrl: TimeProjection, force: np.ndarray, duration: float, onse
     later = np.linspace(lo, hi, TIMINGS)
     grids = [first] + [later] * (strides - 1)
     for taus in product(*grids):
-        plan = _solve(ctrl, force, duration, onset, tuple(map(float, taus)), hip_limit)
+        plan = _solve(ctrl, force, duration, onset, tuple(map(float, taus)), hip_limit,
+                      bool(crossover))
         if plan is not None:
             return plan
     return None
 
 
 def recoverable(ctrl: TimeProjection, force: np.ndarray, duration: float, onset: float,
-                strides: int = STRIDES, hip_limit: float | None = None) -> bool:
+                strides: int = STRIDES, hip_limit: float | None = None, *,
+                crossover: bool = True) -> bool:
     """Whether ``recovery_plan`` finds a plan."""
-    return recovery_plan(ctrl, force, duration, onset, strides, hip_limit) is not None
+    return recovery_plan(ctrl, force, duration, onset, strides, hip_limit,
+                         crossover=crossover) is not None
 
 
 def largest_push_3lp(ctrl: TimeProjection, direction: np.ndarray, duration: float,
                      onset: float, *, strides: int = STRIDES, hip_limit: float | None = None,
-                     high: float | None = None, tol: float = 0.02) -> float:
+                     crossover: bool = True, high: float | None = None,
+                     tol: float = 0.02) -> float:
     """The largest push impulse [N s] along ``direction`` from which ``recoverable`` finds a
     plan (bisection on the force to ``tol`` of the answer; ``high`` [N] the largest force
     tried, default 3 x weight)."""
@@ -297,6 +317,7 @@ def largest_push_3lp(ctrl: TimeProjection, direction: np.ndarray, duration: floa
     hi = 3.0 * ctrl.gait.model.weight if high is None else high
 
     def ok(f: float) -> bool:
-        return recoverable(ctrl, f * u, duration, onset, strides, hip_limit)
+        return recoverable(ctrl, f * u, duration, onset, strides, hip_limit,
+                           crossover=crossover)
 
     return largest_impulse(ok, hi, duration, tol)

@@ -136,7 +136,8 @@ def push_scan() -> None:
     (the load moved at the landing), the bound without a crossover (every step a foot
     width on its own side) and the 3LP's own bound (``threelp.recovery_bound``: some plan
     of the walker's inputs over two strides, the push known, unbounded hip torque and at
-    most ``HUMAN_HIP`` N m/kg), with its share of the pendulum's bound.  Survival is not
+    most ``HUMAN_HIP`` N m/kg), with its share of the pendulum's bound, and the 3LP's bound
+    with side-steps only ("3LP side", its ratio the walker's "all up to").  Survival is not
     monotone in the impulse: "all up to" is the impulse up to which every push on a 1 N s
     grid is caught (what a user can count on), "survived" the bisection's; "hip" is the
     largest swing-hip torque [N m/kg] the walker uses to catch the "all up to" push (a
@@ -150,7 +151,7 @@ def push_scan() -> None:
           + f"{'all up to':>10}{'ratio':>7}"
           + f"{'survived':>10}{'bound':>7}{'ratio':>7}{'Koolen':>8}{'ratio':>7}"
           + f"{'no-cross':>9}{'ratio':>7}{'3LP':>6}{'ratio':>7}{'of LIP':>7}"
-          + f"{'3LP<=hip':>9}{'of LIP':>7}{'hip':>6}")
+          + f"{'3LP<=hip':>9}{'of LIP':>7}{'3LP side':>9}{'ratio':>7}{'hip':>6}")
     falls = {k: 0 for k in pushes}
     ratios: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
     counted: dict[str, list[float]] = {d: [] for d in DIRECTIONS}
@@ -168,6 +169,7 @@ def push_scan() -> None:
             nocross = largest_push(gait, u, 0.2, o, lim=side_step)
             own = largest_push_3lp(ctrl, u, 0.2, o)
             human = largest_push_3lp(ctrl, u, 0.2, o, hip_limit=HUMAN_HIP * gait.model.body.mass)
+            side = largest_push_3lp(ctrl, u, 0.2, o, crossover=False)
             high = min(koolen / 0.2, PUSH_LIMIT * W)
             survived = largest_survived(d, o, 0.2, high) * 0.2
             every = caught_up_to(d, o, 0.2, high, 1.0 / 0.2) * 0.2
@@ -180,7 +182,8 @@ def push_scan() -> None:
                   + f"{koolen:>8.0f}{survived / koolen:>7.2f}"
                   + f"{nocross:>9.0f}{survived / nocross:>7.2f}"
                   + f"{own:>6.0f}{survived / own:>7.2f}{own / bound:>7.2f}"
-                  + f"{human:>9.0f}{human / bound:>7.2f}{hip:>6.1f}", flush=True)
+                  + f"{human:>9.0f}{human / bound:>7.2f}{side:>9.0f}{every / side:>7.2f}"
+                  + f"{hip:>6.1f}", flush=True)
     print("falls of 12: " + ", ".join(f"{k} {v}" for k, v in falls.items()))
     calm = _hip_peak("forward", 0.0, 0.0) / gait.model.body.mass
     print(f"swing-hip torque walking undisturbed: {calm:.1f} N m/kg (a person's peak about "

@@ -120,3 +120,28 @@ def test_more_strides_and_more_torque_never_lower_the_bound() -> None:
     two = largest_push_3lp(CTRL, u, 0.2, 0.0, strides=2)
     held = largest_push_3lp(CTRL, u, 0.2, 0.0, hip_limit=150.0)
     assert 0.0 < one <= two and held <= two
+
+
+def test_a_side_step_plan_is_the_models_motion_on_its_own_side() -> None:
+    """Side-steps only: the plan still is the integrated motion, and every sample keeps
+    the swing foot a foot width on its own side of the stance foot (the either-or rows of
+    the crossover plans gone)."""
+    side = recovery_plan(CTRL, PUSH, 0.2, ONSET, crossover=False)
+    assert side is not None
+    np.testing.assert_allclose(side.states, _integrate(side, PUSH, 0.2, ONSET), atol=1e-7)
+    beside = side.states[..., 1] - side.states[..., 5]  # (strides, samples) [m]
+    assert beside.min() >= CTRL.planner.w_min - 1e-6
+
+
+@pytest.mark.parametrize("onset", [0.0, 0.3])
+def test_the_acceptance_push_toward_the_stance_foot_needs_a_crossover(onset: float) -> None:
+    """The 30 % x 0.2 s push toward the stance foot (the walker's acceptance falls at the
+    stride start and 30 % into it): no side-step plan survives it even with the push known
+    in advance, while a plan with a crossed (or in-line) landing does; and the side-step
+    bound lies below the bound with crossovers."""
+    force = np.array([0.0, -0.3 * GAIT.model.weight])
+    assert not recoverable(CTRL, force, 0.2, onset, crossover=False)
+    assert recoverable(CTRL, force, 0.2, onset)
+    u = np.array([0.0, -1.0])
+    side = largest_push_3lp(CTRL, u, 0.2, onset, crossover=False)
+    assert 0.0 < side < 0.3 * GAIT.model.weight * 0.2 < largest_push_3lp(CTRL, u, 0.2, onset)
