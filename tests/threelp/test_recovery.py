@@ -17,16 +17,16 @@ from threelp import GaitParameters
 from threelp.capturability import FOOT_WIDTH
 
 WEIGHT = GaitParameters().model().weight
-_SIDE = ("pushed toward the stance foot at the stride start: the swing hip's knot "
+_SIDE = ("pushed toward the stance foot early in the stride: the swing hip's knot "
          "(threelp.swing_knot) lets the swing go around the stance foot, but the planner "
          "looks one landing ahead and counts the steps after it as side-steps, so it takes "
          "the quickest side-step and the next step comes too late (pelvis out beside the "
          "stance foot)")
 FALLS = {  # (push, direction, onset): why it falls at its force (measured, issue 14 notes)
-    ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s vs 31 N s, the pendulum's bound "
-    "without a crossover (61 N s with one)",
-    ("30% x 0.2 s", "right", 0.3): _SIDE + "; caught only by swinging the foot 0.75 m out "
-    "beside the pelvis, beyond the swing's lateral reach (the step width limit, 0.7 h1)",
+    ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s against 23 N s, the 3LP's own bound "
+    "with side-steps only (threelp.recovery_bound, crossover=False; 48 N s with a crossover)",
+    ("30% x 0.2 s", "right", 0.3): _SIDE + ": 41 N s against 34 N s, the 3LP's own bound "
+    "with side-steps only (77 N s with a crossover or a landing in line with the stance foot)",
 }
 KNOWN = FALLS | {  # and the catches that do not hold 2 % either side of the force
     ("15% x 0.5 s", "right", 0.0): "caught at 103 N but not at 0.9, 0.95, 0.98, 0.99, "
