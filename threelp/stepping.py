@@ -84,6 +84,17 @@ HOLD = 0.05  # share of J by which another landing time must beat the planned on
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
+def _solve_each(H: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """``H^-1 f`` per candidate ((n, m, m), (n, m, 1)); where a candidate's ``H`` is
+    singular (a variable with no effect on the objective and no active row: a knot at
+    the landing, a body of 1 kg), its least-squares solution instead of an error."""
+    try:
+        return np.linalg.solve(H, f)
+    except np.linalg.LinAlgError:
+        return np.stack([np.linalg.lstsq(Hi, fi, rcond=None)[0]
+                         for Hi, fi in zip(H, f, strict=True)])
+
+
 class _Candidates(NamedTuple):
     """The solved candidates of one plan: landing times, knots (``None``: no knot),
     crossover variants (``None``: none), ``u = u0 + Uz z``, cost, penalty and the
@@ -315,7 +326,7 @@ class StepPlanner(StepLimits, LandingMaps):
         A1t = A1.transpose(0, 2, 1)
         H0 = 2.0 * (A1t @ A1)
         f0 = 2.0 * (A1t @ b1[..., None])
-        z = np.linalg.solve(H0, f0)  # (n, nz, 1)
+        z = _solve_each(H0, f0)  # (n, nz, 1)
         Gt = G.transpose(0, 2, 1)
 
         def merit(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -337,7 +348,7 @@ class StepPlanner(StepLimits, LandingMaps):
             active = new
             Wa = (2.0 * PENALTY * wt) * active  # (n, m)
             GW = Gt * Wa[:, None, :]
-            z_new = np.linalg.solve(H0 + GW @ G, f0 + GW @ h[..., None])
+            z_new = _solve_each(H0 + GW @ G, f0 + GW @ h[..., None])
             if turning:  # with a turn the passes search along the step (cannot cycle)
                 z, J, enabled = self._line_search(merit, z, z_new - z, J)
             else:  # straight: the full step, as the walker always took it

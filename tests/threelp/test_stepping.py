@@ -149,3 +149,26 @@ def test_a_push_away_from_the_stance_foot_widens_the_next_step() -> None:
     assert fall is None
     width = abs(w.q[5] - w.q[1])  # the left foot just landed: the step it took
     assert width > gait.step_width + 0.05
+
+
+def test_a_planner_variable_without_effect_does_not_stop_the_walker() -> None:
+    """Found by the GUI-range property test (``tests/character/test_property.py``): a 1 kg,
+    1 m body stepping in place without double support, pushed sideways, re-plans in a
+    zero-length frame where a candidate's normal matrix is singular (a variable with no
+    effect on its objective and no active limit); the walker goes on with finite states
+    instead of raising ``LinAlgError``."""
+    from threelp.body import Body
+
+    params = GaitParameters(body=Body.human(1.0, 1.0), speed=0.0,
+                            step_frequency=float(np.sqrt(1.7)), ds_fraction=0.0,
+                            slope=np.radians(1.0), torso_angle=np.radians(1.0))
+    w = Walker.from_parameters(params)
+    w.push((0.0, 0.0625 * w.model.weight), 0.4, start=0.1)
+    w.advance(0.25)
+    w.advance(0.0)
+    for _ in range(60):
+        w.advance(1 / 60)
+        s = w.state
+        assert np.isfinite([*s.pelvis, *s.pelvis_velocity, *s.swing_foot, *s.stance_foot]).all()
+        if w.fallen:
+            break
