@@ -59,6 +59,7 @@ __all__ = ["ORIGINS", "HumanPose", "human_pose"]
 Z_SMOOTH = 0.01  # blend width of the pelvis-height minimum [h1]
 FLAT = 1e-3  # a foot within this pitch [rad] of the ground is flat
 TOE_OFF_DT = 1e-3  # [s] step of the toe-off pitch rate (a backward difference)
+TOE_OFF_RATE = 12.0  # [rad per unit stance progress] the largest toe-off pitch rate taken
 _TOE_OFF: dict[tuple, tuple[float, float]] = {}  # memo: the toe-off posture of a stride
 
 
@@ -254,7 +255,8 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
         trail = sup.legs[1]
         pitches.append(reaching_foot(trail, _hip(sup, trail.side), G, sup.st).pitch)
     stance_time = s.t_ds * 2.0 + _t_ss(s)
-    out = (pitches[0], (pitches[0] - pitches[1]) / TOE_OFF_DT * stance_time)
+    rate = (pitches[0] - pitches[1]) / TOE_OFF_DT * stance_time
+    out = (pitches[0], min(max(rate, -TOE_OFF_RATE), TOE_OFF_RATE))
     if len(_TOE_OFF) > 64:
         _TOE_OFF.clear()
     _TOE_OFF[key] = out

@@ -102,3 +102,20 @@ def test_smooth_primitives():
     for f in (lambda x: smooth.smin(x, 0.0, r), lambda x: smooth.smax(x, 0.0, r)):
         for x0 in (-r, 0.0, r):  # the slope is continuous where the blend starts and ends
             assert (f(x0 + h) - f(x0)) / h == pytest.approx((f(x0) - f(x0 - h)) / h, abs=1e-4)
+
+
+@pytest.mark.parametrize("frequency", [1.65, 1.7])
+def test_a_slow_backward_walk_never_drops_the_pelvis(frequency):
+    """Walking back slowly (-0.16 to -0.095 m/s, a slider passing through zero) the
+    trailing foot can leave the ground just as its roll reaches the end of its range; the
+    pitch rate it leaves with, taken over the last millisecond, was then up to 185 rad
+    per unit stance progress (normal walks: at most about 10), the swing's ankle path
+    overshot 0.3 m ahead and the pelvis dropped to the knees' floor (0.43 m) in 15 of
+    these 28 walks.  Now the rate is bounded (``character.human.TOE_OFF_RATE``): the
+    pelvis stays within 10 % of the hip height."""
+    for speed in np.arange(-0.16, -0.094, 0.005):
+        w = Walker.from_parameters(GaitParameters(speed=float(speed),
+                                                  step_frequency=frequency))
+        frames = stride_poses(w, 2 * w.gait.t_stride, fps=120)
+        low = min(p.pelvis_height for _, p in frames)
+        assert low > 0.9 * w.model.body.h1, (speed, low)
