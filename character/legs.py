@@ -117,7 +117,7 @@ def contact_leg(side: str, c: LegCycle, point: tuple[float, float], G: Geometry,
     knee = tp.knee_preference_dir(c.u, st, st.forward)
     if c.u > c.strike:  # pre-swing: the trailing knee flexes toward toe off
         knee = knee + tp.preswing_weight(c.u, c.strike) * (
-            tp.preswing_knee(c.u, c.strike, st) - knee)
+            tp.preswing_knee_dir(c.u, c.strike, st, st.forward) - knee)
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
     # the highest pelvis it reaches: at the template pitch with LAND_KNEE (as a landing
     # leg does), and in pre-swing, where the pitch adapts, rolled as far as a foot goes

@@ -98,10 +98,10 @@ def knee_driven_weight(u: float, strike: float) -> float:
 
 def driven_knee(u: float, strike: float, st: Style) -> float:
     """The knee flexion [rad] the loaded foot's pitch keeps late in stance: the stance
-    preference until the opposite strike, then ``preswing_knee``."""
+    preference until the opposite strike, then ``preswing_knee_dir``."""
     if u < strike:
         return knee_preference_dir(u, st, st.forward)
-    return preswing_knee(u, strike, st)
+    return preswing_knee_dir(u, strike, st, st.forward)
 
 
 def preswing_weight(u: float, strike: float) -> float:
@@ -118,6 +118,15 @@ def preswing_knee(u: float, strike: float, st: Style) -> float:
         return st.knee_toe_off
     m1 = PRESWING_RATE * (st.knee_toe_off - st.knee_terminal) / span
     return hermite(u, strike, 1.0, st.knee_terminal, st.knee_toe_off, 0.0, m1)
+
+
+def preswing_knee_dir(u: float, strike: float, st: Style, f: float) -> float:
+    """``preswing_knee`` for a walk forward with weight ``f``; walking back the trailing
+    leg's last stance is forward walking's loading response run in reverse (Grasso et
+    al. 1998, ``docs/papers.md``), so its knee keeps the reversed stance preference
+    (nearly straight at toe off) instead of flexing toward swing."""
+    a = preswing_knee(u, strike, st)
+    return a if f >= 1.0 else f * a + (1.0 - f) * knee_preference(1.0 - u, st)
 
 
 def landing_slack(s: float, st: Style) -> float:

@@ -25,8 +25,9 @@ CASES = {
 }
 
 
-_POPS = {"backward": "walking backward the trailing foot ends double support at the limit "
-                    "of its reach: its knee jumps 2 cm in a frame",
+_POPS = {"backward": "walking backward the trailing leg, nearly straight at toe off, "
+                    "leaves the ground with its ankle 2 mm off the rolling foot's path: "
+                    "its knee jumps 1.7 cm in a frame",
          "no_ds": "without double support the landing and the toe off coincide: the "
                   "landing knee jumps 2 cm in a frame at heel strike"}
 

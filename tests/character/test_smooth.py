@@ -53,10 +53,12 @@ def test_joint_angles_and_pelvis_have_no_corners(name, params):
 
 
 _EDGE = pytest.mark.xfail(strict=True, reason=(
-    "the human model's trailing leg ends double support at the limit of its reach when "
-    "the 3LP walks backward or uphill: the pelvis passes from one leg to the other fast, "
-    "peaks 880,000 (backward) and 630,000 (uphill) deg/s^2, the ankle up to 49 degrees "
-    "dorsiflexed backward and -46 plantarflexed uphill"))
+    "the human model's feet change rocker abruptly where the 3LP walks backward or uphill: "
+    "backward (the trailing knee now straight at toe off, as forward walking's loading "
+    "response reversed) the ankle peaks at 510,000 deg/s^2 where the landing foot comes "
+    "down from its ball and where the trailing foot leaves (927,000 at the knees before, "
+    "the pelvis rising 9 mm in a frame); uphill the trailing leg ends double support at "
+    "the limit of its reach: 330,000 deg/s^2, the ankle -46 degrees plantarflexed"))
 
 
 @pytest.mark.parametrize("name, params", [
@@ -119,3 +121,18 @@ def test_a_slow_backward_walk_never_drops_the_pelvis(frequency):
         frames = stride_poses(w, 2 * w.gait.t_stride, fps=120)
         low = min(p.pelvis_height for _, p in frames)
         assert low > 0.9 * w.model.body.h1, (speed, low)
+
+
+@pytest.mark.parametrize("speed", [-0.8, -1.5])
+def test_walking_back_the_trailing_knee_does_not_hold_the_pelvis_down(speed):
+    """Walking backward the trailing leg's last stance is forward walking's loading
+    response reversed (Grasso et al. 1998, ``docs/papers.md``): its knee stays nearly
+    straight to toe off.  Flexed toward swing as walking forward, it held the pelvis 1 cm
+    below the leading leg's height until its reach let go at the end of double support:
+    the pelvis rose 9 mm in a frame (716 and 948 m/s^2 at 240 fps) and both knees
+    snapped (927,000 and 909,000 deg/s^2).  Measured now: 147 / 96 m/s^2, knees 319,000 /
+    350,000 deg/s^2."""
+    _, ang, z = _curves(GaitParameters(speed=speed))
+    knees = [ANGLES.index(f"knee_flexion_{side}") for side in ("left", "right")]
+    assert _peak_acceleration(z) < 300.0
+    assert _peak_acceleration(ang[:, knees]) < 400_000.0
