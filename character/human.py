@@ -50,7 +50,19 @@ from character.smooth import smax, smin
 from character.style import Style, forward_weight, speed_factor
 from character.turning import LEAD, body_yaw, drawn_landing_yaw, lean, swing_foot_yaw, walk_rate
 from character.upper_body import upper_body
-from character.vec import Mat, Vec, mat_mul, mat_t_mul, mat_vec, moved, rot_x, rot_y, rot_z
+from character.vec import (
+    Mat,
+    Vec,
+    mat_mul,
+    mat_t_mul,
+    mat_vec,
+    moved,
+    norm,
+    rot_x,
+    rot_y,
+    rot_z,
+    sub,
+)
 from threelp import frames as world
 from threelp.walker import Snapshot
 
@@ -60,7 +72,7 @@ Z_SMOOTH = 0.01  # blend width of the pelvis-height minimum [h1]
 FLAT = 1e-3  # a foot within this pitch [rad] of the ground is flat
 TOE_OFF_DT = 1e-3  # [s] step of the toe-off pitch rate (a backward difference)
 TOE_OFF_RATE = 12.0  # [rad per unit stance progress] the largest toe-off pitch rate taken
-_TOE_OFF: dict[tuple, tuple[float, float]] = {}  # memo: the toe-off posture of a stride
+_TOE_OFF: dict[tuple, tuple[float, float, float]] = {}  # memo: the toe-off posture of a stride
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,7 +179,7 @@ def _turn(s: Snapshot, t: float, gravity: float) -> _Turn:
 
 
 def _support(s: Snapshot, G: Geometry, clearance: float, t: float,
-             start: tuple[float, float] | None = None) -> _Support:
+             start: tuple[float, float, float] | None = None) -> _Support:
     """Cycle, style, pelvis orientation, feet and pelvis height at stride time ``t``
     (steps 1-4 of the module docstring)."""
     q = s.q.tolist()  # Python floats: numpy scalars cost ten times more in the sums below
@@ -234,11 +246,12 @@ def _hip(sup: _Support, side: str) -> Vec:
 
 
 def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
-                   ) -> tuple[float, float] | None:
-    """The pitch [rad] and pitch rate [rad per unit stance progress] with which this
-    stride's trailing foot left the ground, from the state at the end of double support
-    (``Snapshot.q_toe_off``; the rate from the same state ``TOE_OFF_DT`` earlier, the
-    pelvis moved back at its velocity); None if unknown.  Memoized per toe-off state."""
+                   ) -> tuple[float, float, float] | None:
+    """The pitch [rad], pitch rate [rad per unit stance progress] and hip-ankle
+    distance [m] with which this stride's trailing foot left the ground, from the state
+    at the end of double support (``Snapshot.q_toe_off``; the rate from the same state
+    ``TOE_OFF_DT`` earlier, the pelvis moved back at its velocity); None if unknown.
+    Memoized per toe-off state."""
     if s.q_toe_off is None or s.stride_time < s.t_ds or s.t_ds <= 0.0:
         return None
     key = (s.q_toe_off.tobytes(), s.d, s.t_ds, _t_ss(s), s.slope, s.body, clearance,
@@ -247,16 +260,19 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
     hit = _TOE_OFF.get(key)
     if hit is not None:
         return hit
-    pitches = []
+    pitches, distances = [], []
     for dt in (0.0, TOE_OFF_DT):
         q = s.q_toe_off.copy()
         q[2:4] -= dt * q[8:10]
         sup = _support(dataclasses.replace(s, q=q), G, clearance, s.t_ds * (1.0 - 1e-12) - dt)
         trail = sup.legs[1]
-        pitches.append(reaching_foot(trail, _hip(sup, trail.side), G, sup.st).pitch)
+        hip = _hip(sup, trail.side)
+        foot = reaching_foot(trail, hip, G, sup.st)
+        pitches.append(foot.pitch)
+        distances.append(norm(sub(trail.place.point(foot.ankle), hip)))
     stance_time = s.t_ds * 2.0 + _t_ss(s)
     rate = (pitches[0] - pitches[1]) / TOE_OFF_DT * stance_time
-    out = (pitches[0], min(max(rate, -TOE_OFF_RATE), TOE_OFF_RATE))
+    out = (pitches[0], min(max(rate, -TOE_OFF_RATE), TOE_OFF_RATE), distances[0])
     if len(_TOE_OFF) > 64:
         _TOE_OFF.clear()
     _TOE_OFF[key] = out

@@ -43,7 +43,6 @@ __all__ = ["LAND_ALIGN", "LAND_SLACK", "LEAVE_ALIGN", "TOE_OUT", "Geometry", "Le
 
 TOE_OUT = math.radians(6.0)  # foot progression angle [rad], toes out (Perry ch. 4)
 LAND_SLACK = 0.3  # how far above its reach a swinging leg lets the pelvis be [h1]
-LIFT = 0.04  # stance share before toe off over which a trailing leg stops limiting it
 SOFT_REACH = math.radians(12.0)  # a swinging leg's reach saturates from this knee [rad]
 MIN_KNEE = math.radians(0.5)  # ... toward this one
 LAND_KNEE = math.radians(3.0)  # the least knee flexion a landing leg holds the pelvis with
@@ -51,6 +50,7 @@ CONTACT_REACH = math.radians(2.0)  # a loaded leg raises its heel from this knee
 TOE_SOFT = math.radians(1.0)  # blend of the toe tip's ground limit [rad]
 FOOT_GAP = 0.08  # lateral room a swinging foot keeps from the stance foot [height]
 LAG_MAX = 0.3  # the most a swinging foot trails the 3LP one [leg lengths]
+LEAVE_SLACK = 0.3  # swing share over which a leaving leg lets go of the pelvis
 SWING_FLOOR = 0.75  # a swinging leg never pulls the pelvis below this share of its height
 PULL_STEPS = 12  # bisection steps of how far a swinging foot beyond reach is drawn in
 LAND_ALIGN = 0.15  # swing share before landing over which it comes back onto its 3LP point
@@ -121,25 +121,26 @@ def contact_leg(side: str, c: LegCycle, point: tuple[float, float], G: Geometry,
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
     # the highest pelvis it reaches: at the template pitch with LAND_KNEE (as a landing
     # leg does), and in pre-swing, where the pitch adapts, rolled as far as a foot goes
+    # with the knee as straight (an unloading leg straightens rather than holding the
+    # pelvis down); it holds the pelvis to toe off, and the swing lets go (swing_leg)
     reach = hold_height(p0, up, off, ankle, G.r_land)
     pre = tp.preswing_weight(c.u, c.strike)
-    if pre > 0.0:  # ... with the pre-swing knee, the foot rolled at most as far as it goes
+    if pre > 0.0:
         far = ankle_at(G.foot, MAX_PITCH if pitch >= 0.0 else -0.5 * MAX_PITCH)
-        r_pre = leg_reach(G.thigh, G.shank, knee)
-        reach += pre * max(hold_height(p0, up, off, pl.point(far), r_pre) - reach, 0.0)
-    # ... and it lets go over the last LIFT of stance, as a swinging leg starts loose
-    reach += LAND_SLACK * G.l * smoothstep((c.u - 1.0 + LIFT) / LIFT)
+        reach += pre * max(hold_height(p0, up, off, pl.point(far), G.r_land) - reach, 0.0)
     return Leg(side, c, pl, r, ankle, hold, tp.support_weight(c.u, c.strike), reach, False)
 
 
 def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
               velocity: tuple[float, float], stance: tuple[float, float], G: Geometry,
               st: Style,
-              hip_at: HipAt, clearance: float, start: tuple[float, float] | None = None,
+              hip_at: HipAt, clearance: float,
+              start: tuple[float, float, float] | None = None,
               turn: float = 0.0) -> Leg:
     """The swinging foot's ankle path (``character.human``, step 4) and landing height;
-    ``start`` is the pitch [rad] and its rate [rad per unit stance progress] with which
-    the foot actually left the ground (the template's if None); ``turn`` [rad] its yaw
+    ``start`` is the pitch [rad], its rate [rad per unit stance progress] and the
+    hip-ankle distance [m] with which the foot actually left the ground (the template's
+    if None); ``turn`` [rad] its yaw
     (``character.turning.swing_foot_yaw``).  The foot trails the 3LP one by
     ``templates.swing_lag`` shares of the swing time times the 3LP foot's velocity, at
     most ``LAG_MAX`` leg lengths (0.19 over the app's gaits): a swing whipped by a late
@@ -170,7 +171,7 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     scale = c.swing_time / c.stance_time  # d u / d s
     p_to, r_to, p_hs, r_hs = tp.swing_ends(st, st.forward)
     if start is not None:
-        p_to, r_to = start
+        p_to, r_to, _ = start
     eps = 1e-4
     ends = []
     for pitch, rate in ((p_to, r_to), (p_hs, r_hs)):
@@ -197,15 +198,21 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     # stance leg's), and the pelvis must let it reach its ankle target as it lands
     u_land = (s - 1.0) * scale
     knee = max(tp.knee_preference_dir(u_land, st, f), LAND_KNEE)
-    slack = LAND_SLACK * G.l * tp.landing_slack(s, st)
-    reach = hold_height(p0, up, off, ankle, G.r_land) + slack
+    # it lets go of the pelvis over LEAVE_SLACK of the swing: from the reach it left the
+    # ground with (a trailing leg stretched at toe off holds the pelvis until then) to
+    # LAND_SLACK above the landing reach, so the pelvis rises without a jump at toe off
+    leave = smoothstep(s / LEAVE_SLACK)
+    slack = LAND_SLACK * G.l * tp.landing_slack(s, st) * leave
+    r_leave = G.r_land if start is None else (
+        G.r_land + max(start[2] - G.r_land, 0.0) * (1.0 - leave))
+    reach = hold_height(p0, up, off, ankle, r_leave) + slack
     if reach < SWING_FLOOR * p0[2]:  # out of reach mid-swing: drawn nearer the hip
         shift = _pull_in(hip_at, ankle, G.r_land, slack) * smoothstep(
             s / LEAVE_ALIGN) * smoothstep((1.0 - s) / LAND_ALIGN)
         dx, dy = shift * (p0[0] + off[0] - ankle[0]), shift * (p0[1] + off[1] - ankle[1])
         ankle = (ankle[0] + dx, ankle[1] + dy, ankle[2])
         pl = pl._replace(heel=(pl.heel[0] + dx, pl.heel[1] + dy, pl.heel[2]))
-        reach = hold_height(p0, up, off, ankle, G.r_land) + slack
+        reach = hold_height(p0, up, off, ankle, r_leave) + slack
     hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
     return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
                True, bend)
