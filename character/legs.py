@@ -189,8 +189,12 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
                 (1.0 - f) * mw1) + (st.swing_lift + clearance) * G.l * (
         tp.swing_bump_dir(s, f))
     ankle = pl.point((u, w))
+    # within the loaded foot's roll range, softly; the soft band starts no lower than the
+    # pitch the foot left the ground with (a foot rolled near MAX_PITCH at toe off walking
+    # fast would otherwise jump 2-3 degrees and lose half its rate at toe off)
+    soft = math.radians(10.0)
     pitch = saturate(tp.swing_pitch(s, p_to, r_to * scale, p_hs, r_hs * scale),
-                     -0.5 * MAX_PITCH, MAX_PITCH, math.radians(10.0))
+                     min(-0.5 * MAX_PITCH, p_to - soft), max(MAX_PITCH, p_to + soft), soft)
     bend = tp.toe_bend(s, _bend(g, p_to), _bend(g, p_hs))
     foot = hanging(g, pitch, bend)
     p0, up, off = hip_at

@@ -34,7 +34,8 @@ def _peak_acceleration(x: np.ndarray) -> float:
     return float(np.abs(np.diff(x, 2, axis=0)).max() * FPS * FPS)
 
 
-@pytest.mark.parametrize("name, params", [("human", HUMAN), ("default", GaitParameters())])
+@pytest.mark.parametrize("name, params", [("human", HUMAN), ("default", GaitParameters()),
+                                          ("fast", GaitParameters(speed=1.5))])
 def test_joint_angles_and_pelvis_have_no_corners(name, params):
     """Peak angular acceleration over two strides (all six angles) and peak pelvis
     vertical acceleration, 240 fps.
@@ -44,8 +45,11 @@ def test_joint_angles_and_pelvis_have_no_corners(name, params):
     and 166 / 103 m/s^2, with soft limits 52,000 / 96,000 and 32 / 70; the human model
     112,000 / 116,000 deg/s^2 (the largest at the knees as the pelvis passes from one leg
     to the other around heel strike) and 61 / 26 m/s^2 (the pelvis starting to sink as
-    the swinging leg reaches for its landing).  Bounds: 130,000 deg/s^2 and
-    90 m/s^2.
+    the swinging leg reaches for its landing); "fast" (1.5 m/s) 118,000 and 71: its
+    trailing foot leaves the ground rolled to 83 degrees, and the swing's soft pitch
+    limit (``character.legs.swing_leg``) took 2.4 degrees and half its rate off at toe off
+    (255,000 deg/s^2) before its soft band started above the toe-off pitch.  Bounds:
+    130,000 deg/s^2 and 90 m/s^2.
     """
     _, ang, z = _curves(params)
     assert _peak_acceleration(ang) < 130_000.0, name
