@@ -62,8 +62,8 @@ _EDGE = pytest.mark.xfail(strict=True, reason=(
     "loading response reversed) the ankle peaks at 510,000 deg/s^2 where the landing foot "
     "comes down from its ball and where the trailing foot leaves (927,000 at the knees "
     "before, the pelvis rising 9 mm in a frame); uphill the trailing foot rolls to -46 "
-    "degrees plantarflexion to reach (245,000 deg/s^2 now that the leaving swing lets go "
-    "of the pelvis gradually, 330,000 before)"))
+    "degrees plantarflexion to reach (174,000 deg/s^2 now that the leaving swing lets go "
+    "of the pelvis gradually and its pitch leaves without a kink, 330,000 before)"))
 
 
 @pytest.mark.parametrize("name, params", [
