@@ -159,3 +159,16 @@ def test_a_stretched_trailing_leg_lets_go_of_the_pelvis_without_a_jump(name, par
     _, ang, z = _curves(params)
     assert _peak_acceleration(z) < 600.0, name
     assert _peak_acceleration(ang) < 700_000.0, name
+
+
+@pytest.mark.parametrize("degrees", [10.0, 15.0, 20.0])
+def test_downhill_the_pelvis_comes_down_over_the_swing(degrees):
+    """Downhill the landing foot meets ground a step times ``tan(slope)`` lower (0.21 m at
+    20 degrees).  The landing leg used to start holding the pelvis at 58 % of the swing
+    and the pelvis dropped in the last sixth of it, the stance knee flexing 13 degrees
+    in a frame at 240 fps (333,000 / 529,000 / 692,000 deg/s^2, the pelvis 397 / 722 /
+    868 m/s^2); it starts earlier by ``character.style.DOWNHILL_LAND`` times the slope
+    (measured 172,000 / 209,000 / 250,000 and 169 / 201 / 209)."""
+    _, ang, z = _curves(GaitParameters(slope=-math.radians(degrees)))
+    assert _peak_acceleration(z) < 300.0
+    assert _peak_acceleration(ang) < 300_000.0
