@@ -44,7 +44,8 @@ FREE: dict[str, tuple[float, float, float]] = {
     "knee_toe_off": (34.0, 15.0, 5.0),  # the trailing knee at toe off
     "swing_lift": (0.06, 0.01, 0.0),  # extra ankle lift in swing [share of h1]
     "swing_descent": (0.48, 0.0, 0.0),  # swing share by which the ankle is down
-    "land_start": (0.58, 0.0, 0.0),  # swing share from which the landing leg holds
+    "land_start": (0.3, 0.0, 0.0),  # swing share from which the landing leg holds
+    # the pelvis (0.58 once: a far landing then dropped the pelvis in the last sixth)
     "neutral_start": (0.15, 0.0, 0.0),  # swing share by which the foot follows the shank
     "ankle_neutral": (0.4, 0.0, 0.0),  # swing share by which the ankle is back to neutral
     "swing_plantarflexion": (-15.0, 10.0, -3.0),  # swing ankle at toe off (dorsiflexion +)
@@ -122,8 +123,7 @@ class Style(NamedTuple):  # built every frame: a third of the cost of a frozen d
         higher ground with a flexed knee); downhill the landing foot meets ground a step
         times ``tan(-slope)`` lower (0.21 m at 20 degrees), and the landing leg starts
         holding the pelvis ``DOWNHILL_LAND`` times the slope earlier in the swing, so the
-        pelvis comes down over more of it (measured at 20 degrees: peak angular
-        acceleration 692,000 -> 250,000 deg/s^2, the pelvis 868 -> 209 m/s^2)."""
+        pelvis comes down over more of it (``tests/character/test_smooth.py``)."""
         below, above = _table()
         x = k - 1.0
         st = cls._make((k, forward, *[b + m * x for b, m in (below if k < 1.0 else above)]))

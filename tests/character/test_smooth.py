@@ -161,14 +161,24 @@ def test_a_stretched_trailing_leg_lets_go_of_the_pelvis_without_a_jump(name, par
     assert _peak_acceleration(ang) < 700_000.0, name
 
 
-@pytest.mark.parametrize("degrees", [10.0, 15.0, 20.0])
-def test_downhill_the_pelvis_comes_down_over_the_swing(degrees):
-    """Downhill the landing foot meets ground a step times ``tan(slope)`` lower (0.21 m at
-    20 degrees).  The landing leg used to start holding the pelvis at 58 % of the swing
-    and the pelvis dropped in the last sixth of it, the stance knee flexing 13 degrees
-    in a frame at 240 fps (333,000 / 529,000 / 692,000 deg/s^2, the pelvis 397 / 722 /
-    868 m/s^2); it starts earlier by ``character.style.DOWNHILL_LAND`` times the slope
-    (measured 172,000 / 209,000 / 250,000 and 169 / 201 / 209)."""
-    _, ang, z = _curves(GaitParameters(slope=-math.radians(degrees)))
-    assert _peak_acceleration(z) < 300.0
-    assert _peak_acceleration(ang) < 300_000.0
+@pytest.mark.parametrize("name, params", [
+    ("downhill 10 degrees", GaitParameters(slope=-math.radians(10.0))),
+    ("downhill 20 degrees", GaitParameters(slope=-math.radians(20.0))),
+    ("pushed on by 20 % of the weight", GaitParameters(drag=0.2 * 70.0 * 9.81)),
+    ("torso leaning 50 degrees", GaitParameters(torso_angle=math.radians(50.0))),
+    ("torso leaning 60 degrees", GaitParameters(torso_angle=math.radians(60.0))),
+])
+def test_the_pelvis_comes_down_for_a_far_landing_over_the_swing(name, params):
+    """Where the landing foot is far below or ahead of the hip (downhill: ground a step
+    times ``tan(slope)`` lower, 0.21 m at 20 degrees; a forward drag or a leaning torso:
+    longer steps) the pelvis must come down for the landing leg to reach.  The landing
+    leg used to start holding it at 58 % of the swing, and the pelvis dropped in the last
+    sixth, the stance knee flexing 13 degrees in a frame at 240 fps (333,000 / 692,000 /
+    645,000 / 424,000 / 523,000 deg/s^2, the pelvis 397 / 868 / 823 / 526 / 737 m/s^2);
+    now from 30 % (``character.style.FREE``'s ``land_start``; downhill earlier still,
+    ``DOWNHILL_LAND``): measured 173,000 / 250,000 / 271,000 / 190,000 / 208,000 and 72 /
+    160 / 239 / 163 / 195.  Walks whose landing leg reaches without lowering the pelvis
+    (level, 0.5-1.5 m/s) are unchanged."""
+    _, ang, z = _curves(params)
+    assert _peak_acceleration(z) < 300.0, name
+    assert _peak_acceleration(ang) < 300_000.0, name
