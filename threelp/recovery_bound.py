@@ -67,7 +67,7 @@ from threelp.capturability import (
     unit_direction,
 )
 from threelp.control import mirror_Q
-from threelp.errors import check_array, check_int, check_range
+from threelp.errors import check_array, check_instance, check_int, check_range
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 from threelp.swing_knot import HIP, Knot, knot_times
 from threelp.symmetry import land
@@ -279,6 +279,7 @@ def recovery_plan(ctrl: TimeProjection, force: np.ndarray, duration: float, onse
     its own side of the stance foot at every sample, and the pendulum's side-step capture
     region at the end)."""
     force = check_array("force", force, shape=(2,))
+    check_instance("crossover", crossover, bool)
     duration = check_range("duration", duration, 0.0, 5.0, "s", open_low=True)
     onset = check_range("onset", onset, 0.0, 0.95)
     strides = check_int("strides", strides, 1, 4)
@@ -292,7 +293,7 @@ def recovery_plan(ctrl: TimeProjection, force: np.ndarray, duration: float, onse
     grids = [first] + [later] * (strides - 1)
     for taus in product(*grids):
         plan = _solve(ctrl, force, duration, onset, tuple(map(float, taus)), hip_limit,
-                      bool(crossover))
+                      crossover)
         if plan is not None:
             return plan
     return None

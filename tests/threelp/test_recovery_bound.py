@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 from threelp import GaitParameters
 from threelp.capturability import largest_push
+from threelp.errors import ParameterError
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 from threelp.recovery_bound import (
     SAMPLES,
@@ -145,3 +146,8 @@ def test_the_acceptance_push_toward_the_stance_foot_needs_a_crossover(onset: flo
     u = np.array([0.0, -1.0])
     side = largest_push_3lp(CTRL, u, 0.2, onset, crossover=False)
     assert 0.0 < side < 0.3 * GAIT.model.weight * 0.2 < largest_push_3lp(CTRL, u, 0.2, onset)
+
+
+def test_a_crossover_flag_that_is_not_a_bool_is_refused() -> None:
+    with pytest.raises(ParameterError, match="crossover"):
+        recovery_plan(CTRL, PUSH, 0.2, ONSET, crossover="no")
