@@ -71,6 +71,7 @@ __all__ = ["ORIGINS", "HumanPose", "human_pose"]
 Z_SMOOTH = 0.01  # blend width of the pelvis-height minimum [h1]
 FLAT = 1e-3  # a foot within this pitch [rad] of the ground is flat
 TOE_OFF_DT = 1e-3  # [s] step of the toe-off pitch rate (a backward difference)
+NO_DS = 1e-9  # [s] the double support a walk without one is drawn leaving with
 TOE_OFF_RATE = 12.0  # [rad per unit stance progress] the largest toe-off pitch rate taken
 _TOE_OFF: dict[tuple, tuple[float, float, float]] = {}  # memo: the toe-off posture of a stride
 
@@ -252,8 +253,10 @@ def _toe_off_pitch(s: Snapshot, G: Geometry, clearance: float
     at the end of double support (``Snapshot.q_toe_off``; the rate from the same state
     ``TOE_OFF_DT`` earlier, the pelvis moved back at its velocity); None if unknown.
     Memoized per toe-off state."""
-    if s.q_toe_off is None or s.stride_time < s.t_ds or s.t_ds <= 0.0:
+    if s.q_toe_off is None or s.stride_time < s.t_ds:
         return None
+    if s.t_ds <= 0.0:  # no double support: the trailing foot leaves as the other lands,
+        s = dataclasses.replace(s, t_ds=NO_DS)  # drawn in contact an instant before
     key = (s.q_toe_off.tobytes(), s.d, s.t_ds, _t_ss(s), s.slope, s.body, clearance,
            None if s.model is None else s.model.gravity, s.heading + s.frame_yaw,
            s.swing_yaw, s.landing_yaw, s.landing_yaw_from, s.landing_yaw_share, s.turn_rate)

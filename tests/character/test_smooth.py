@@ -182,3 +182,16 @@ def test_the_pelvis_comes_down_for_a_far_landing_over_the_swing(name, params):
     _, ang, z = _curves(params)
     assert _peak_acceleration(z) < 300.0, name
     assert _peak_acceleration(ang) < 300_000.0, name
+
+
+def test_without_double_support_the_trailing_foot_leaves_as_it_stood():
+    """Without double support the trailing foot leaves the ground at the instant the
+    other lands: its swing started from the template's toe-off pitch instead of the
+    pitch its loaded foot had rolled to, a 19 degree step of the ankle in a frame (1.07 M
+    deg/s^2 at 240 fps).  Now it starts from the contact posture an instant before
+    (``character.human.NO_DS``): the ankles peak at 214,000, a kink where the swing's
+    starting pitch rate counts the pelvis's motion but not the foot's roll (the known
+    pop of the landing knee, ``test_pose``, is the rest)."""
+    _, ang, _ = _curves(GaitParameters(ds_fraction=0.0))
+    ankles = [ANGLES.index(f"ankle_dorsiflexion_{side}") for side in ("left", "right")]
+    assert _peak_acceleration(ang[:, ankles]) < 300_000.0
