@@ -202,13 +202,27 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
     # stance leg's), and the pelvis must let it reach its ankle target as it lands
     u_land = (s - 1.0) * scale
     knee = max(tp.knee_preference_dir(u_land, st, f), LAND_KNEE)
-    # it lets go of the pelvis over LEAVE_SLACK of the swing: from the reach it left the
-    # ground with (a trailing leg stretched at toe off holds the pelvis until then) to
-    # LAND_SLACK above the landing reach, so the pelvis rises without a jump at toe off
+    ankle, pl, reach = _swing_reach(s, st, G, hip_at, ankle, pl,
+                                    None if start is None else start[2])
+    hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
+    return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
+               True, bend)
+
+
+def _swing_reach(s: float, st: Style, G: Geometry, hip_at: HipAt, ankle: Vec,
+                 pl: Placement, leave_reach: float | None
+                 ) -> tuple[Vec, Placement, float]:
+    """The highest pelvis [m] a swinging leg lets be at swing share ``s``, and its ankle
+    and placement (drawn nearer the hip where the 3LP foot is out of reach mid-swing).
+    It lets go of the pelvis over ``LEAVE_SLACK`` of the swing: from the hip-ankle
+    distance ``leave_reach`` [m] it left the ground with (a trailing leg stretched at toe
+    off holds the pelvis until then; ``None``: unknown) to ``LAND_SLACK`` above the
+    landing reach, so the pelvis rises without a jump at toe off."""
+    p0, up, off = hip_at
     leave = smoothstep(s / LEAVE_SLACK)
     slack = LAND_SLACK * G.l * tp.landing_slack(s, st) * leave
-    r_leave = G.r_land if start is None else (
-        G.r_land + max(start[2] - G.r_land, 0.0) * (1.0 - leave))
+    r_leave = G.r_land if leave_reach is None else (
+        G.r_land + max(leave_reach - G.r_land, 0.0) * (1.0 - leave))
     reach = hold_height(p0, up, off, ankle, r_leave) + slack
     if reach < SWING_FLOOR * p0[2]:  # out of reach mid-swing: drawn nearer the hip
         shift = _pull_in(hip_at, ankle, G.r_land, slack) * smoothstep(
@@ -217,9 +231,7 @@ def swing_leg(side: str, c: LegCycle, point: tuple[float, float],
         ankle = (ankle[0] + dx, ankle[1] + dy, ankle[2])
         pl = pl._replace(heel=(pl.heel[0] + dx, pl.heel[1] + dy, pl.heel[2]))
         reach = hold_height(p0, up, off, ankle, r_leave) + slack
-    hold = hold_height(p0, up, off, ankle, leg_reach(G.thigh, G.shank, knee))
-    return Leg(side, c, pl, foot, ankle, hold, tp.support_weight(u_land, c.strike), reach,
-               True, bend)
+    return ankle, pl, reach
 
 
 def _pull_in(hip_at: HipAt, ankle: Vec, r: float, slack: float) -> float:
