@@ -43,11 +43,11 @@ from character.legs import (
     geometry,
     place_leg,
     reaching_foot,
-    swing_leg,
 )
 from character.pelvis_motion import pelvis_angles, pelvis_orientation
 from character.smooth import smax, smin
 from character.style import Style, forward_weight, speed_factor
+from character.swing import swing_leg
 from character.turning import LEAD, body_yaw, drawn_landing_yaw, lean, swing_foot_yaw, walk_rate
 from character.upper_body import upper_body
 from character.vec import (

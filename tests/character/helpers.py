@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from character import JOINTS, SEGMENTS, pose
-from character.legs import LAND_ALIGN, LEAVE_ALIGN
 from character.meshes import FOOT_WIDTH
+from character.swing import LAND_ALIGN, LEAVE_ALIGN
 from threelp import frames
 from threelp.body import Body
 from threelp.walker import GaitParameters, Snapshot, Walker

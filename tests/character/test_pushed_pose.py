@@ -5,7 +5,7 @@ stays above 70 % of the hip height.
 A person catching these pushes lowers the pelvis a few centimetres.  The figure's legs
 reach only so far: where the 3LP puts a foot about a leg length from the pelvis (its fall
 limits allow 1 h1, a horizontal leg), no knee angle reaches it.  In the air the drawn
-foot is drawn nearer the hip instead (``character.legs.SWING_FLOOR``: a swinging leg never
+foot is drawn nearer the hip instead (``character.swing.SWING_FLOOR``: a swinging leg never
 pulls the pelvis below 0.75 of its height; the 15 % x 0.5 s push toward the stance foot
 at the stride start swings the 3LP foot 0.86 m behind the pelvis: the pelvis was drawn at
 0.43 m, now 0.66 m).  A foot that lands that far still lowers the pelvis toward

@@ -47,7 +47,7 @@ def test_joint_angles_and_pelvis_have_no_corners(name, params):
     to the other around heel strike) and 61 / 26 m/s^2 (the pelvis starting to sink as
     the swinging leg reaches for its landing); "fast" (1.5 m/s) 118,000 and 71: its
     trailing foot leaves the ground rolled to 83 degrees, and the swing's soft pitch
-    limit (``character.legs.swing_leg``) took 2.4 degrees and half its rate off at toe off
+    limit (``character.swing.swing_leg``) took 2.4 degrees and half its rate off at toe off
     (255,000 deg/s^2) before its soft band started above the toe-off pitch.  Bounds:
     130,000 deg/s^2 and 90 m/s^2.
     """
@@ -154,7 +154,7 @@ def test_a_stretched_trailing_leg_lets_go_of_the_pelvis_without_a_jump(name, par
     at toe off, and its leg holds the pelvis down to the end of double support.  It used
     to let go over the last 4 % of stance, and the pelvis jumped 1.5-2 cm in two frames
     (1,435-2,312 m/s^2 at 240 fps, the knees 976,000-1,506,000 deg/s^2); now the leaving
-    swing lets go over ``character.legs.LEAVE_SLACK`` of the swing from the reach it left
+    swing lets go over ``character.swing.LEAVE_SLACK`` of the swing from the reach it left
     the ground with (measured 271-439 m/s^2, 420,000-539,000 deg/s^2)."""
     _, ang, z = _curves(params)
     assert _peak_acceleration(z) < 600.0, name
