@@ -66,6 +66,7 @@ from threelp.dlqr import ControlError, dlqr
 from threelp.errors import check_array, check_instance, check_range
 from threelp.flow import StrideFlow, stride_flow
 from threelp.gait import Gait
+from threelp.least_squares import solve_or_lstsq
 from threelp.stepping import StepPlanner, timing_window
 from threelp.swing_knot import Plan
 from threelp.symmetry import T
@@ -296,10 +297,7 @@ class TimeProjection(CopBox):
         rhs = e[_COM_ROWS] - Phi @ Ek
         if u0 is not None:
             rhs = rhs - _ME_COM @ G[:, 12:20] @ u0
-        try:
-            u = np.linalg.solve(A, rhs)
-        except np.linalg.LinAlgError:  # no pelvis authority left: least squares
-            u = np.linalg.lstsq(A, rhs, rcond=None)[0]
+        u = solve_or_lstsq(A, rhs)  # no pelvis authority left: least squares
         return Ek + _NM @ u
 
     def correction(self, Q: np.ndarray, t: float, foot: np.ndarray | None = None,

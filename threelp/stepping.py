@@ -60,6 +60,7 @@ import numpy as np
 
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.landing_maps import LandingMaps
+from threelp.least_squares import solve_or_lstsq
 from threelp.step_limits import AHEAD, FALL_WEIGHT, PENALTY, SAMPLE_REACH, SIDE, StepLimits
 from threelp.swing_knot import LATE_SHARE, Knot, Plan, knot_times
 from threelp.yaw import landing_map
@@ -82,17 +83,6 @@ SIDE_STEP_SHARE = 0.4  # share of t_ss: a push first met later than this is side
 SIDE_STEP_SOFT = 0.1  # ... where the limits that are not a fall count this share
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
-
-
-def _solve_each(H: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """``H^-1 f`` per candidate ((n, m, m), (n, m, 1)); where a candidate's ``H`` is
-    singular (a variable with no effect on the objective and no active row: a knot at
-    the landing, a body of 1 kg), its least-squares solution instead of an error."""
-    try:
-        return np.linalg.solve(H, f)
-    except np.linalg.LinAlgError:
-        return np.stack([np.linalg.lstsq(Hi, fi, rcond=None)[0]
-                         for Hi, fi in zip(H, f, strict=True)])
 
 
 class _Candidates(NamedTuple):
@@ -326,7 +316,7 @@ class StepPlanner(StepLimits, LandingMaps):
         A1t = A1.transpose(0, 2, 1)
         H0 = 2.0 * (A1t @ A1)
         f0 = 2.0 * (A1t @ b1[..., None])
-        z = _solve_each(H0, f0)  # (n, nz, 1)
+        z = solve_or_lstsq(H0, f0)  # (n, nz, 1)
         Gt = G.transpose(0, 2, 1)
 
         def merit(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -348,7 +338,7 @@ class StepPlanner(StepLimits, LandingMaps):
             active = new
             Wa = (2.0 * PENALTY * wt) * active  # (n, m)
             GW = Gt * Wa[:, None, :]
-            z_new = _solve_each(H0 + GW @ G, f0 + GW @ h[..., None])
+            z_new = solve_or_lstsq(H0 + GW @ G, f0 + GW @ h[..., None])
             if turning:  # with a turn the passes search along the step (cannot cycle)
                 z, J, enabled = self._line_search(merit, z, z_new - z, J)
             else:  # straight: the full step, as the walker always took it

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.linalg.lapack import dgetrf, dgetrs
 
 from threelp.control import _FREE, LIMIT_TOLERANCE, M_HAT, NEAR
+from threelp.least_squares import solve_or_lstsq
 from threelp.step_limits import AHEAD, FEET_MARGIN, SIDE
 from threelp.swing_knot import Plan
 from threelp.yaw import landing_map
@@ -185,10 +186,7 @@ class TurnMaps:
             Y = dgetrs(lu, piv, kkt[:36, [36 + k for k in new]])[0][:24]
             Yh = np.hstack([Yh, Y])
             Sh = S[held]
-            try:
-                lam = np.linalg.solve(Sh @ Yh, Sh @ z0 - b[held])
-            except np.linalg.LinAlgError:  # a held row repeated: the least-squares one
-                lam = np.linalg.lstsq(Sh @ Yh, Sh @ z0 - b[held], rcond=None)[0]
+            lam = solve_or_lstsq(Sh @ Yh, Sh @ z0 - b[held])  # a held row repeated: lstsq
             z = z0 - Yh @ lam
         E1, u1, E2, u2 = z[0:6], z[6:12], z[12:18], z[18:24]
         return ((E1, self.N_E @ E1 + self.N_u @ u1), (E2, self.N_E @ E2 + self.N_u @ u2))
