@@ -20,7 +20,14 @@ from threelp.flow import PhaseFlow, _extend, basis_batch, stride_flow
 from threelp.model import Model
 from threelp.swing_knot import knot_columns
 
-__all__ = ["LandingMaps"]
+__all__ = ["LandingMaps", "sample_elapsed"]
+
+
+def sample_elapsed(s0: float, taus: np.ndarray, samples: int) -> np.ndarray:
+    """Time (n, k) [s] from single-support time ``s0`` [s] to each of ``samples``
+    constraint samples evenly spaced up to each candidate's landing at ``taus`` (n,) [s]
+    (the last is the landing)."""
+    return (taus - s0)[:, None] * (np.arange(1, samples + 1) / samples)[None, :]
 
 
 class LandingMaps:
@@ -42,8 +49,7 @@ class LandingMaps:
         """``Phi`` (n, k, 12, 26) from stride time ``t`` to ``k`` samples evenly spaced up to
         the landing at single-support time ``tau`` for each candidate."""
         s0 = max(t - self.t_ds, 0.0)
-        frac = np.arange(1, samples + 1) / samples
-        sig = ((taus - s0)[:, None] * frac[None, :]).ravel()  # (n k,) time in single support
+        sig = sample_elapsed(s0, taus, samples).ravel()  # (n k,) time in single support
         Phi = self._from(t, sig, np.repeat(taus, samples))
         return Phi.reshape(len(taus), samples, 12, 26)
 
@@ -56,7 +62,7 @@ class LandingMaps:
         Phi = self.maps(t, taus, samples)
         Pw = np.zeros((*Phi.shape[:3], 2))
         s0 = max(t - self.t_ds, 0.0)
-        el = (taus - s0)[:, None] * (np.arange(1, samples + 1) / samples)[None, :]
+        el = sample_elapsed(s0, taus, samples)
         ek = knots - s0  # time in single support to the knot
         after = el > ek[:, None]  # (nan: never)
         if not after.any():

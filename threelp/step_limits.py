@@ -28,7 +28,9 @@ Each constraint ``g <= 0`` is scaled by ``h1`` and sampled along the rest of the
   on), shifted by ``a / w^2`` for a push ``a`` that goes on;
 - the stance CoP inside the foot (the walker also clips it exactly);
 - for a crossover variant, the landing at least a foot length ahead of (or behind) the
-  stance foot.
+  stance foot; for a timed crossover (``threelp.crossovers``) the no-crossing rows by
+  the sample's time instead of its distance: on its own side before the crossing, a foot
+  length clear after it.
 
 The weights rank them: what the walker calls a fall (steps, pelvis, reach, the feet
 colliding) weighs 100, the CoP box 10, the capture region 0.1 (it yields first: missing
@@ -150,13 +152,15 @@ class StepLimits:
     def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                      force: np.ndarray | None, Cc: np.ndarray,
                      crossing: np.ndarray | None = None, start: float | None = None,
-                     own_side: bool = False
+                     own_side: bool = False, clear: np.ndarray | None = None
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Soft constraints ``G z <= h`` ((n, m, nz), (n, m)) of all candidates, their
         weights (m,) and the indices of the no-crossing rows (one per sample); ``start``
         [m]: the swing foot's ``SIDE`` offset now, the start of the chord a bent swing
         keeps near (``None``: no knot, no band); ``own_side``: the free landing (crossing
-        0, or every candidate without ``crossing``) not across the stance foot at all."""
+        0, or every candidate without ``crossing``) not across the stance foot at all;
+        ``clear`` (n, k): the samples at which a crossover is a foot length clear of the
+        stance foot (``None``: its landing; ``threelp.crossovers``)."""
         n, k, _, nz = qz.shape
         side = SIDE @ qz  # (n, k, nz)
         rows = [(self.Cs @ qz).reshape(n, -1, nz), self.Cl @ qz[:, -1], Cc @ qz[:, -1],
@@ -185,9 +189,13 @@ class StepLimits:
                                           (n, 2 * fin.size)))
             weights.append(BOX_WEIGHT)
         if crossing is not None:  # variants land clear ahead (+1) / behind (-1) of the foot
-            need = np.where(crossing != 0.0, self.clear + FEET_MARGIN, -UNBOUNDED)
-            rows.append(-crossing[:, None, None] * (AHEAD @ qz[:, -1])[:, None] / self.h1)
-            bounds.append(((crossing * (qc[:, -1] @ AHEAD) - need) / self.h1)[:, None])
+            sign = np.sign(crossing)  # the way a crossover is clear: +1 ahead, -1 behind
+            if clear is None:
+                clear = np.arange(k)[None, :] == k - 1
+            need = np.where((sign[:, None] != 0.0) & clear, self.clear + FEET_MARGIN,
+                            -UNBOUNDED)
+            rows.append(-sign[:, None, None] * (AHEAD @ qz) / self.h1)
+            bounds.append((sign[:, None] * (qc @ AHEAD) - need) / self.h1)
             weights.append(FEET_WEIGHT)
         if start is not None:  # the bent swing's path near the chord from start to landing
             f = (np.arange(1, k) / k)[None, :, None]

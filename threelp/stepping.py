@@ -31,8 +31,11 @@ The sagittal position of the landing decides whether the feet may cross (a foot 
 clear of the stance foot), which the convex QP cannot choose by itself; so capture
 stepping solves every landing time three times: free, landing at least a foot length
 ahead of the stance foot, and at least a foot length behind it (a crossover in front
-or behind, where the legs do not collide); a crossover is taken only when the best free
-landing meets a limit (penalty above ``CROSSOVER_PENALTY``).  A push the planner first
+or behind, where the legs do not collide); on a straight walk also as the timed
+crossovers of ``threelp.crossovers`` (crossing, or uncrossing a swing that starts across,
+at a given share of the single support, the no-crossing rows by the sample's time); a
+crossover is taken only when the best free landing meets a limit (penalty above
+``CROSSOVER_PENALTY``).  A push the planner first
 meets late in the single support (past ``SIDE_STEP_SHARE`` of ``t_ss``; decided at the
 stride's first capture plan and held for the stride, ``Plan.side_step``) is caught with a
 side-step: the free landing stays on its own side of the stance foot, and a crossover is
@@ -58,8 +61,9 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from threelp import crossovers
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
-from threelp.landing_maps import LandingMaps
+from threelp.landing_maps import LandingMaps, sample_elapsed
 from threelp.least_squares import solve_or_lstsq
 from threelp.step_limits import AHEAD, FALL_WEIGHT, PENALTY, SAMPLE_REACH, SIDE, StepLimits
 from threelp.swing_knot import LATE_SHARE, Knot, Plan, knot_times
@@ -176,13 +180,19 @@ class StepPlanner(StepLimits, LandingMaps):
             Phi, Pw = self.knot_maps(t, taus, SAMPLES, knots)
         else:
             Phi = self.maps(t, taus, SAMPLES)
-        crossing = None
+        crossing = guards = None
         if signs is not None:
             n = len(taus)
-            taus, Phi = np.tile(taus, len(signs)), np.concatenate([Phi] * len(signs))
+            variants, across = crossovers.variants(signs, Q, knot)
+            taus, Phi = np.tile(taus, len(variants)), np.concatenate([Phi] * len(variants))
             if knot:
-                knots, Pw = np.tile(knots, len(signs)), np.concatenate([Pw] * len(signs))
-            crossing = np.repeat(signs, n)
+                knots = np.tile(knots, len(variants))
+                Pw = np.concatenate([Pw] * len(variants))
+            crossing = np.repeat(variants, n)
+            t_cross = crossovers.share(crossing) * taus
+            if t_cross.any():
+                guards = crossovers.guards(s0 + sample_elapsed(s0, taus, SAMPLES), t_cross,
+                                           across)
         y0 = np.concatenate([Q, self.R, [1.0]])
         if force is not None:
             y0[20:22] += force  # a push estimated to last until the landing
@@ -195,7 +205,7 @@ class StepPlanner(StepLimits, LandingMaps):
         u0, Uz, ok = self._inputs(q0[:, -1], Qu[:, -1], free, S, late, current)
         z, J, pen, fall = self._solve(q0, Qu, u0, Uz, S, rw, lo_z, hi_z, free, target,
                                       anchor, force, search, rows, crossing,
-                                      float(SIDE @ Q) if knot else None, own_side)
+                                      float(SIDE @ Q) if knot else None, own_side, guards)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
         return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen, fall)
@@ -273,7 +283,7 @@ class StepPlanner(StepLimits, LandingMaps):
                force: np.ndarray | None, capture: bool,
                rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
                crossing: np.ndarray | None = None, start: float | None = None,
-               own_side: bool = False
+               own_side: bool = False, guards: np.ndarray | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The penalized QPs of all candidates at once (``q0`` (n, k, 12), ``Qu``
         (n, k, 12, 8)): ``(z (n, nz), J (n,), penalty (n,), its fall-limit part (n,))``."""
@@ -301,18 +311,22 @@ class StepPlanner(StepLimits, LandingMaps):
             A1 = np.concatenate([V @ B, np.broadcast_to(RS, (n, *RS.shape))], axis=1)
             b1 = np.concatenate([(target - a) @ V.T,
                                  np.broadcast_to(rw * anchor[free], (n, nz))], axis=1)
+        clear = None if guards is None else crossovers.clear_rows(guards)
         G, h, wt, side = self._constraints(qc, qz, lo, hi, force, Cc, crossing, start,
-                                           own_side)
-        return self._minimize(A1, b1, G, h, wt, side, qc @ AHEAD, AHEAD @ qz, a0 is not None)
+                                           own_side, clear)
+        return self._minimize(A1, b1, G, h, wt, side, qc @ AHEAD, AHEAD @ qz, a0 is not None,
+                              guards)
 
     def _minimize(self, A1: np.ndarray, b1: np.ndarray, G: np.ndarray, h: np.ndarray,
                   wt: np.ndarray, side: np.ndarray, ahead: np.ndarray, ahead_z: np.ndarray,
-                  turning: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                  turning: bool, guards: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``min |A1 z - b1|^2 + rho sum w max(0, G z - h)^2`` per candidate by the
         semismooth Newton passes on the active rows (module docstring); the no-crossing
         rows ``side`` count only where the swing foot (``ahead`` (n, k) + ``ahead_z`` z
-        ahead of the stance foot) overlaps it.  ``(z (n, nz), J (n,), penalty (n,), its
-        part from the rows that are a fall (n,))``."""
+        ahead of the stance foot) overlaps it, or, for timed crossovers, where their
+        ``guards`` (n, k) say so (``threelp.crossovers``).  ``(z (n, nz), J (n,),
+        penalty (n,), its part from the rows that are a fall (n,))``."""
         A1t = A1.transpose(0, 2, 1)
         H0 = 2.0 * (A1t @ A1)
         f0 = 2.0 * (A1t @ b1[..., None])
@@ -324,6 +338,9 @@ class StepPlanner(StepLimits, LandingMaps):
             feet must not cross where they overlap sagittally, a foot length)."""
             en = np.ones(h.shape, dtype=bool)
             en[:, side] = np.abs(ahead + (ahead_z @ z)[..., 0]) < SAMPLE_REACH * self.clear
+            if guards is not None:  # timed crossovers: by the sample's time
+                en[:, side] = np.where(guards == crossovers.GUARDED, en[:, side],
+                                       (guards & crossovers.OWN) > 0)
             v = np.maximum((G @ z)[..., 0] - h, 0.0) * en
             r = (A1 @ z)[..., 0] - b1
             return np.sum(r * r, axis=1) + PENALTY * ((v * v) @ wt), en

@@ -1,0 +1,94 @@
+"""Crossovers of the swing foot past the stance foot, and when a plan may take them.
+
+The swing leg must not pass through the stance leg: at every constraint sample the swing
+foot is a foot width beside the stance foot on its own side, or a foot length clear ahead
+of it or behind it (``threelp.step_limits``; the either-or the 3LP's own bound solves with
+binaries, ``threelp.recovery_bound``).  The walker's convex plans cannot choose between
+the three, so each candidate landing time is solved as several variants, each coded by a
+number (``Plan.cross``):
+
+- ``0``: a free landing; the no-crossing rows count by distance (``GUARDED``): at the
+  samples within ``SAMPLE_REACH`` foot lengths of the stance foot;
+- ``+1`` / ``-1``: a crossover landing a foot length clear ahead of / behind the stance
+  foot, the rows by distance as above;
+- ``sign (1 + share)``: a timed crossover (``CROSS_AT``): the rows by the sample's time
+  instead (``guards``): on its own side (``OWN``) before single-support time ``share
+  tau``, a foot length clear (``CLEAR``) after it, and the last sample before it both;
+  a swing that starts across the stance foot (after a crossed landing) uncrosses the
+  other way round: clear before, the first sample after it both, on its own side after.
+
+With the rows by distance a crossover can only happen beyond ``SAMPLE_REACH`` (1.5 foot
+lengths), which the quickest swing does not reach; guarded nearer, the swing passes
+through the stance foot between samples (measured at one foot length: 17-192 mm through
+it after pushes toward the stance foot).  A timed crossover crosses between two samples
+both clear of the stance foot, however near the landing, and a timed uncrossing lets the
+next swing go around the stance foot the way it is clear of it.  Measured on the default
+walk (70 kg, 1.7 m, 1 m/s, 1.7 steps/s; 0.2 s pushes toward the stance foot, largest
+impulse with every smaller one caught, 1 N s steps): at the stride start 26 -> 43 N s, at
+60 % 42 -> 67 (the 3LP's own bound with crossovers: 48 and 76); the acceptance's 30 % of
+the weight for 0.2 s (41 N s) is now caught at 0 and 30 % of the stride, 2 % either side
+too.  While turning the swing hip does not bend (no knot), and timed crossovers there
+caught fewer pushed turns (7 falls of 72 against 5): the plans try them on a straight
+walk only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from threelp.step_limits import AHEAD, SIDE
+
+__all__ = ["CLEAR", "CROSS_AT", "GUARDED", "OWN", "clear_rows", "guards", "share",
+           "variants"]
+
+CROSS_AT = (0.5, 0.6, 0.7)  # shares of the single support where timed crossovers cross
+GUARDED = -1  # a sample's no-crossing row counts by its distance (``SAMPLE_REACH``)
+OWN = 1  # flag: the swing foot a foot width on its own side of the stance foot
+CLEAR = 2  # flag: the swing foot a foot length clear ahead (or behind) of the stance foot
+
+
+def share(crossing: np.ndarray) -> np.ndarray:
+    """The crossing share of the single support of each crossover code (0 where the
+    code is not a timed crossover)."""
+    a = np.abs(crossing)
+    return np.where(a > 1.0, a - 1.0, 0.0)
+
+
+def variants(signs: list[float], Q: np.ndarray, knot: bool) -> tuple[list[float], bool]:
+    """The crossover codes to try from the state ``Q`` (12, right-stance frame): ``signs``
+    (the free landing and the crossovers clear ahead and behind), and where the swing
+    hip bends (``knot``) the timed ones (``CROSS_AT``) the way along the walk (``signs[1]``),
+    or, for a swing that starts across the stance foot, the way it is clear of it now;
+    and whether it starts across."""
+    across = float(SIDE @ Q) > 0.0
+    if not knot:
+        return list(signs), across
+    way = (float(np.sign(AHEAD @ Q)) or signs[1]) if across else signs[1]
+    return list(signs) + [way * (1.0 + c) for c in CROSS_AT], across
+
+
+def guards(s: np.ndarray, t_cross: np.ndarray, across: bool) -> np.ndarray:
+    """The guard (n, k) of every constraint sample at single-support time ``s`` (n, k) [s]
+    of candidates crossing at ``t_cross`` (n,) [s] (0: not timed, ``GUARDED``): ``OWN``
+    before the crossing and ``CLEAR`` after it, the last sample before it both; a swing
+    that starts ``across`` the stance foot uncrosses: ``CLEAR`` before, the first sample
+    after it both, ``OWN`` after.  Two samples on either side of the crossing are then
+    both clear of the stance foot, and the swing passes between them."""
+    before = s < t_cross[:, None]
+    rows = np.arange(len(s))
+    if across:
+        g = np.where(before, CLEAR, OWN)
+        edge = before.sum(axis=1)  # the first sample after the crossing
+    else:
+        g = np.where(before, OWN, CLEAR)
+        edge = before.sum(axis=1) - 1  # the last sample before it
+    ok = (edge >= 0) & (edge < s.shape[1])
+    g[rows[ok], edge[ok]] = OWN | CLEAR
+    return np.where((t_cross > 0.0)[:, None], g, GUARDED)
+
+
+def clear_rows(g: np.ndarray) -> np.ndarray:
+    """The samples (n, k) at which a crossover is a foot length clear of the stance foot:
+    the landing where ``GUARDED`` (a crossover by distance), else where ``CLEAR``."""
+    landing = np.arange(g.shape[1])[None, :] == g.shape[1] - 1
+    return np.where(g == GUARDED, landing, (g & CLEAR) > 0)
