@@ -17,8 +17,9 @@ One object owns the state and everything that acts on it:
   with a ``FallError`` in ``walker.fall`` until ``reset()``.
 
 ``advance(dt)`` evaluates the exact flow of the linear model between events (phase
-switch, touch-down, push start and end), updating the time-projection correction at
-the start of every call and of every stride: no numerical integration anywhere.
+switch, touch-down, push start and end, the control clock's ticks), updating the
+time-projection correction at every stride start and on the control clock while a push
+acts or is still seen (``threelp.walker_pushes``): no numerical integration anywhere.
 Gaits and controllers come from ``GaitParameters.solved()`` (memoized), so what the app
 checked is what the walker takes: nothing is solved twice.
 """
@@ -131,6 +132,8 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         self._cross = 0.0  # the planned landing's crossover (threelp.swing_knot.Plan)
         self._side_step: bool | None = None  # and whether the stride side-steps a push
         self._disturbed = False
+        self._ticks: float | None = None  # the control clock's start while disturbed [s]
+        self._replan_at = np.inf  # and its next tick [s]
         self._observing = False  # a disturbance observer runs while pushes act
         self._force_seen: np.ndarray | None = None
         self._q_pred = self.q.copy()
@@ -168,13 +171,14 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
     def phase(self) -> str:
         return "double" if self.t < self.gait.t_ds else "single"
 
-    def _inputs(self) -> np.ndarray:
-        """``R`` in the current frame: periodic inputs + correction, mirrored for ``d = -1``."""
+    def _inputs(self, at: float | None = None) -> np.ndarray:
+        """``R`` in the current frame: periodic inputs + correction, mirrored for ``d = -1``,
+        with the push acting at walker time ``at`` [s] (``None``: now)."""
         R = self.gait.R.copy()
         R[:8] += self.dU
         if self.d == -1:
             R = mirror_R(R)
-        F = self._pushes.force(self.time)
+        F = self._pushes.force(self.time if at is None else at)
         R[8] += F[0]
         R[9] += F[1]
         return R
@@ -236,10 +240,11 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
     def _control_update(self) -> None:
         """Re-solve the correction from the measured state (time projection).
 
-        Called at every stride start and, inside a stride, at the start of an ``advance``
-        whenever something the controller does not model (a push) acted since the last
-        update; otherwise the state is exactly where the last update predicted and the
-        correction stands (so undisturbed walking does not depend on ``dt``)."""
+        Called at every stride start and, inside a stride, at the control clock's ticks
+        while something the controller does not model (a push) acts or is still seen
+        (``threelp.walker_pushes``); otherwise the state is exactly where the last update
+        predicted and the correction stands (so undisturbed walking does not depend on
+        ``dt``)."""
         self._disturbed = False
         F = self._observe()
         if F is not None:
@@ -265,6 +270,8 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         if self._knot is not None:
             end = min(end, self._knot[0])
         boundary = self.time + (end - self.t)
+        if self._disturbed and self._replan_at < t_end - _EPS:
+            boundary = min(boundary, self._replan_at)  # the control clock's next tick
         return min(t_end, boundary, self._pushes.next_change(self.time + _EPS))
 
     def advance(self, dt: float) -> FallError | None:
@@ -273,19 +280,23 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
         if self.fall is not None:
             return self.fall
         t_end = self.time + dt
-        if self._disturbed:
-            self._control_update()
         while self.time < t_end - _EPS:
-            t_next = self._next_event(t_end)
-            tau = t_next - self.time
-            y = np.concatenate([self.q, self._inputs(), [1.0]])
-            if self._pushes.acting(self.time):  # leaves the controller's prediction
-                self._disturbed = True
+            if self._replan_due():
+                self._control_update()
+            # the pushes as they act from just after now: a push window that starts or
+            # ends within _EPS of now (frames summed up to it) counts as begun or over, as
+            # next_change takes it (at 240 fps a push's first frame was lost)
+            at = self.time + _EPS
+            if self._pushes.acting(at):  # leaves the controller's prediction
+                self._notice()
                 if not self._observing:
                     self._q_pred, self._Sw = self.q.copy(), np.zeros((12, 2))
                     self._observing = True
             elif self._force_seen is not None:
-                self._disturbed = True  # re-plan until the observer sees no push
+                self._notice()  # re-plan until the observer sees no push
+            t_next = self._next_event(t_end)
+            tau = t_next - self.time
+            y = np.concatenate([self.q, self._inputs(at), [1.0]])
             g = self.gait
             if self.t < g.t_ds - _EPS:
                 tau = min(tau, g.t_ds - self.t)
@@ -297,7 +308,7 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes):
             self.q = Phi @ y
             if self._observing:  # the prediction without a push, and its push sensitivity
                 y[:12] = self._q_pred
-                y[20:22] -= self._pushes.force(self.time)
+                y[20:22] -= self._pushes.force(at)
                 self._q_pred = Phi @ y
                 self._Sw = Phi[:, :12] @ self._Sw + Phi[:, 20:22]
             self.t += tau

@@ -5,6 +5,14 @@ Pushes are constant forces over time windows merged into one bounded schedule
 (``threelp.pushes``); the controller never reads them: after a frame in which the state
 left its prediction, the observer finds the force that explains the difference (least
 squares over the push's effect on the state) and the controller re-plans with it.
+
+While disturbed (a push acts, or the observer still sees one) the controller re-plans on
+a clock of its own, every ``CONTROL_PERIOD`` from the moment the disturbance was first
+noticed, not at every ``advance``: ``advance`` stops between events at its ticks, so the
+same push is caught the same way at any frame rate (measured before the clock, the 36
+acceptance pushes of issue 14: none fell at 30 or 60 fps, two at 240 fps and passes
+beside the stance foot of 66-92 mm at 50, 120 and 144 fps; with it every frame rate walks
+the 60 fps plans).
 """
 
 from __future__ import annotations
@@ -19,10 +27,12 @@ from threelp.pushes import Push
 if TYPE_CHECKING:
     from threelp.walker import Walker
 
-__all__ = ["PUSH_LIMIT", "PUSH_TIME_LIMIT", "WalkerPushes"]
+__all__ = ["CONTROL_PERIOD", "PUSH_LIMIT", "PUSH_TIME_LIMIT", "WalkerPushes"]
 
 PUSH_LIMIT = 2.0  # |force| per axis <= 2 x weight [N]
 PUSH_TIME_LIMIT = 60.0  # [s]: push start and duration
+CONTROL_PERIOD = 1 / 60  # [s] between re-plans while disturbed, whatever the frame rate
+_EPS = 1e-12  # [s]
 
 
 class WalkerPushes:
@@ -71,4 +81,25 @@ class WalkerPushes:
         self._observing = self._force_seen is not None
         self._q_pred = self.q.copy()
         self._Sw = np.zeros((12, 2))
+        self._next_tick()
         return F
+
+    def _notice(self: Walker) -> None:
+        """Something the controller does not model acts now: re-plan at the next tick of
+        the control clock (started now if it is not running)."""
+        self._disturbed = True
+        if self._ticks is None:
+            self._ticks, self._replan_at = self.time, self.time + CONTROL_PERIOD
+
+    def _next_tick(self: Walker) -> None:
+        """After a re-plan: the clock's next tick, or the clock stopped when nothing is
+        acting or seen any more."""
+        if self._force_seen is None and not self._pushes.acting(self.time):
+            self._ticks, self._replan_at = None, np.inf
+        elif self._ticks is not None:
+            k = np.floor((self.time - self._ticks) / CONTROL_PERIOD + 1e-6) + 1.0
+            self._replan_at = self._ticks + k * CONTROL_PERIOD
+
+    def _replan_due(self: Walker) -> bool:
+        """Whether the controller re-plans now (disturbed, at a tick of the clock)."""
+        return self._disturbed and self.time >= self._replan_at - _EPS

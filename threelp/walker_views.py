@@ -24,9 +24,7 @@ from threelp.yaw import frame_to_world, stride_to_world
 if TYPE_CHECKING:
     from threelp.walker import Walker
 
-__all__ = ["PLAN_FRAME", "WalkerViews"]
-
-PLAN_FRAME = 1 / 60  # [s] frames of the predicted walk while a push is still seen
+__all__ = ["WalkerViews"]
 
 
 class WalkerViews:
@@ -133,8 +131,7 @@ class WalkerViews:
         while len(times) < steps and w.fall is None:
             s, tss = w.stride, w.t_ss
             left = w.gait.t_ds + w.t_ss - w.t + 1e-9  # to the landing
-            # frames while the observer still sees the push go (re-plans as the walker's)
-            w.advance(min(left, PLAN_FRAME) if w._force_seen is not None else left)
+            w.advance(left)  # re-plans on the walker's control clock while a push is seen
             if w.stride != s:
                 times.append(w.time)
                 feet.append("right" if w.d == 1 else "left")  # the new stance foot landed

@@ -338,14 +338,17 @@ def test_soak_random_pushes_and_changes() -> None:
 
 def test_hip_only_control_falls_where_ankle_control_recovers() -> None:
     """Why the ankle (CoP) inputs: with the paper's hip-only design the walker falls on
-    some of these pushes even with its steps adapted and its swing hip bent (1 of 4 when
-    measured: the 70 N push toward the stance foot; 4 of 4 with the fixed stride time);
-    with the CoP inputs on none."""
+    pushes lasting a stride that it catches with them, even with its steps adapted, its
+    swing hip bent and its crossovers timed (measured: 4 of these 4 with the hip only,
+    none with the CoP inputs; the smallest such push that topples the hip-only design
+    forward at the stride start is 190 N against 280 N, sideways at 2/3 of the stride 90
+    against 170 N)."""
     from threelp.control import TimeProjection
 
     falls = {True: 0, False: 0}
     for ankle in (True, False):
-        for F, timing in (((50, 0), 0.0), ((50, 0), 1 / 3), ((0, 50), 2 / 3), ((0, -70), 0.0)):
+        for F, timing in (((220, 0), 0.0), ((0, 150), 1 / 3), ((0, 110), 2 / 3),
+                          ((0, -120), 0.0)):
             gait = DEFAULT.gait()
             w = Walker(gait.model, gait,
                        controller=TimeProjection.design(gait, 0.0, ankle=ankle))
@@ -354,7 +357,7 @@ def test_hip_only_control_falls_where_ankle_control_recovers() -> None:
             w.push(F, T)
             _steps(w, 10)
             falls[ankle] += w.fallen
-    assert falls[True] == 0 and falls[False] >= 1
+    assert falls[True] == 0 and falls[False] >= 2
 
 
 @pytest.mark.parametrize("change", [{"slope": math.radians(10)}, {"slope": math.radians(-20)},
