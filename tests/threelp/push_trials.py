@@ -46,10 +46,10 @@ def swing_pass(w: Walker) -> float | None:
 
 def push_trial(direction: str, onset: float, force: float, duration: float, *,
                params: GaitParameters | None = None, strides: int = 12,
-               watch: Callable[[Walker], None] | None = None
+               watch: Callable[[Walker], None] | None = None, frame: float = 1 / 60
                ) -> tuple[FallError | None, Walker]:
     """Push the walker with ``force`` [N] for ``duration`` [s]; the fall (or ``None``).
-    ``watch(walker)`` is called after every frame (1/60 s) from the push on."""
+    ``watch(walker)`` is called after every frame (``frame`` [s]) from the push on."""
     w = Walker.from_parameters(params or GaitParameters())
     T = w.gait.t_stride
     w.advance(2 * T + onset * T)
@@ -57,7 +57,7 @@ def push_trial(direction: str, onset: float, force: float, duration: float, *,
     w.push(force * u, duration)
     end = w.stride + strides
     while w.stride < end and not w.fallen:
-        w.advance(1 / 60)
+        w.advance(frame)
         if watch is not None:
             watch(w)
     return w.fall, w

@@ -4,7 +4,11 @@ step). The walker walks on for 12 strides: no fall, and back on its gait (stride
 error under 1 mm / 1 mm/s), at the push's force and 2 % either side of it (a catch that
 holds only at one force is luck: ``SCALES``). The benchmark (``python -m tests.benchmarks
 walker``) prints the full scan with the largest impulses and their ratios to the
-capturability bound and to the 3LP's own bound (``threelp.recovery_bound``)."""
+capturability bound and to the 3LP's own bound (``threelp.recovery_bound``).
+
+The pushes toward the stance foot early in the stride (30 % of the weight for 0.2 s at 0
+and 30 %, 41 N s, above the 23 / 34 N s the 3LP can catch with side-steps at all) are
+caught with a crossover timed within the swing (``threelp.crossovers``)."""
 
 from __future__ import annotations
 
@@ -17,29 +21,9 @@ from threelp import GaitParameters
 from threelp.capturability import FOOT_WIDTH
 
 WEIGHT = GaitParameters().model().weight
-_SIDE = ("pushed toward the stance foot early in the stride: the swing hip's knot "
-         "(threelp.swing_knot) lets the swing go around the stance foot, but the planner "
-         "looks one landing ahead and counts the steps after it as side-steps, so it takes "
-         "the quickest side-step and the next step comes too late (pelvis out beside the "
-         "stance foot)")
-FALLS = {  # (push, direction, onset): why it falls at its force (measured, issue 14 notes)
-    ("30% x 0.2 s", "right", 0.0): _SIDE + ": 41 N s against 23 N s, the 3LP's own bound "
-    "with side-steps only (threelp.recovery_bound, crossover=False; 48 N s with a crossover)",
-    ("30% x 0.2 s", "right", 0.3): _SIDE + ": 41 N s against 34 N s, the 3LP's own bound "
-    "with side-steps only (77 N s with a crossover or a landing in line with the stance foot)",
-}
-KNOWN = FALLS | {  # and the catches that do not hold 2 % either side of the force
-    ("15% x 0.5 s", "right", 0.0): "caught at 103 N but not at 0.9, 0.95, 0.98, 0.99, "
-    "1.01, 1.02 or 1.05 times that: " + _SIDE,
-    ("30% x 0.2 s", "left", 0.3): "caught at 0.95-1.05 x, but at 0.95, 1.01 and 1.02 x the "
-    "swing passes 84-88 mm beside the stance foot (130 mm at 0.98-1.0 x): the plan's "
-    "crossing rows hold at its samples only",
-}
 SCALES = (0.98, 1.0, 1.02)  # the pushes' forces tried, x their nominal force
 PUSHES = {"15% x 0.5 s": (0.15, 0.5), "30% x 0.2 s": (0.30, 0.2), "10% x 0.5 s": (0.10, 0.5)}
-CASES = [pytest.param(name, d, o, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(name, d, o)]))
-         if (name, d, o) in KNOWN else (name, d, o)
-         for name in PUSHES for d in DIRECTIONS for o in ONSETS]
+CASES = [(name, d, o) for name in PUSHES for d in DIRECTIONS for o in ONSETS]
 
 
 @pytest.mark.parametrize("push, direction, onset", CASES)

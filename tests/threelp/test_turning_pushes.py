@@ -27,7 +27,6 @@ import numpy as np
 import pytest
 
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, swing_pass
-from tests.threelp.test_recovery import FALLS as STRAIGHT_FALLS
 from tests.threelp.test_recovery import PUSHES, SCALES, WEIGHT
 from threelp.capturability import FOOT_WIDTH
 from threelp.steering import TURN_CHANGE
@@ -108,9 +107,10 @@ def test_a_push_during_a_turn_is_recovered(sign: int, push: str, direction: str,
 
 def test_every_turning_fall_is_a_push_toward_the_stance_foot() -> None:
     """The turning falls (``FALLS``, each a strict xfail) are pushes toward the stance foot
-    (pushed right on the right foot), as the straight walk's (``test_recovery.FALLS``)."""
+    (pushed right on the right foot), which the straight walk catches with a timed
+    crossover (``threelp.crossovers``: with the swing hip's knot, which turning plans do
+    not bend yet)."""
     assert {d for (_, _, d, _) in FALLS} == {"right"}
-    assert {d for (_, d, _) in STRAIGHT_FALLS} == {"right"}
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])

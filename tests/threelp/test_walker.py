@@ -91,25 +91,35 @@ def test_stays_on_the_orbit_at_any_frame_rate() -> None:
     assert np.allclose(w.q, final[0][1], atol=1e-9)
 
 
-def test_pushed_trajectories_converge_with_the_update_rate() -> None:
-    """With a push the correction is re-solved once per frame, so trajectories at
-    different frame rates differ by what a piecewise-constant correction implies: the
-    measured spread shrinks with dt and all are close to the 1 ms reference."""
+@pytest.mark.parametrize("start", [0.0, 1.0])
+def test_a_pushed_walk_does_not_depend_on_the_frame_rate(start: float) -> None:
+    """While pushed the controller re-plans on its own clock (``CONTROL_PERIOD``), and a
+    push acts exactly over its window however the frames fall on it: the same push walks
+    the same at any frame rate, irregular frames included.  Before the clock the states
+    after 6 s differed by 5-9 mm between 20, 60 and 240 fps, and at 240 fps the push's
+    first frame was lost (frames summed to just before its start)."""
 
-    def run(dt: float) -> np.ndarray:
+    def run(frames: np.ndarray) -> Walker:
         w = Walker.from_parameters(DEFAULT)
-        w.push((40.0, 20.0), 0.5, start=1.0)
-        for _ in range(round(6.0 / dt)):
-            w.advance(dt)
+        w.push((40.0, 20.0), 0.5, start=start)
+        for dt in frames:
+            w.advance(float(dt))
         assert not w.fallen
-        assert w.time == pytest.approx(6.0, abs=1e-9)
-        return w.q.copy()
+        return w
 
-    ref = run(1e-3)
-    dev = {dt: float(np.abs(run(dt) - ref).max()) for dt in (1 / 240, 1 / 60, 1 / 30)}
-    assert dev[1 / 240] < dev[1 / 30]
-    assert dev[1 / 240] < 5e-3  # [m], [m/s]
-    assert dev[1 / 30] < 5e-2
+    total = 6.0
+    jitter = np.random.default_rng(3).uniform(0.004, 0.03, 400)
+    jitter = jitter[np.cumsum(jitter) < total]
+    ref = run(np.full(360, 1 / 60))
+    for frames in (np.full(120, 1 / 20), np.full(1440, 1 / 240), np.full(864, 1 / 144),
+                   np.append(jitter, total - jitter.sum())):
+        w = run(frames)
+        assert w.time == pytest.approx(ref.time, abs=1e-9)
+        assert w.stride == ref.stride
+        assert np.abs(w.q - ref.q).max() < 1e-9  # [m], [m/s]
+    still = Walker.from_parameters(DEFAULT)
+    still.advance(total)
+    assert np.abs(still.q - ref.q).max() > 1e-2  # the push moved the walk
 
 
 def test_advance_over_several_strides_equals_frames() -> None:
