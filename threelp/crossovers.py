@@ -27,9 +27,7 @@ walk (70 kg, 1.7 m, 1 m/s, 1.7 steps/s; 0.2 s pushes toward the stance foot, lar
 impulse with every smaller one caught, 1 N s steps): at the stride start 26 -> 43 N s, at
 60 % 42 -> 67 (the 3LP's own bound with crossovers: 48 and 76); the acceptance's 30 % of
 the weight for 0.2 s (41 N s) is now caught at 0 and 30 % of the stride, 2 % either side
-too.  While turning the swing hip does not bend (no knot), and timed crossovers there
-caught fewer pushed turns (7 falls of 72 against 5): the plans try them on a straight
-walk only.
+too.  The plans try them where the swing hip bends (``threelp.swing_knot``).
 """
 
 from __future__ import annotations

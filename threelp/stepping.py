@@ -11,9 +11,9 @@ samples are one batch of basis evaluations.
 For each candidate ``tau`` (a grid over ``[max(MIN_SWING, 0.5 t_ss, s + MIN_REMAINING),
 1.5 t_ss]``, the current plan and the nominal ``t_ss``), with the inputs ``u`` affine in
 the free variables ``z`` (swing-hip constants, stance CoP at both ends of single support;
-the swing-hip ramps keep the landing velocity zero; in capture stepping on a straight walk
-also the ramp ``W`` of the swing hip's knot, ``threelp.swing_knot``, so the swing can go
-around the stance foot), one of two objectives:
+the swing-hip ramps keep the landing velocity zero; in capture stepping also the ramp
+``W`` of the swing hip's knot, ``threelp.swing_knot``, so the swing can go around the
+stance foot), one of two objectives:
 
 - time projection (``threelp.control``; the landing time held):
   ``|P^(1/2) (E'(z) - A_cl E)|^2 + |r (u(z) - u_tp)|^2``, the next stride-start error
@@ -31,7 +31,7 @@ The sagittal position of the landing decides whether the feet may cross (a foot 
 clear of the stance foot), which the convex QP cannot choose by itself; so capture
 stepping solves every landing time three times: free, landing at least a foot length
 ahead of the stance foot, and at least a foot length behind it (a crossover in front
-or behind, where the legs do not collide); on a straight walk also as the timed
+or behind, where the legs do not collide); with the knot also as the timed
 crossovers of ``threelp.crossovers`` (crossing, or uncrossing a swing that starts across,
 at a given share of the single support, the no-crossing rows by the sample's time); a
 crossover is taken only when the best free landing meets a limit (penalty above
@@ -152,10 +152,12 @@ class StepPlanner(StepLimits, LandingMaps):
             grid = np.linspace(lo, hi, CANDIDATES) if hi > lo else np.array([lo])
             extra = [v for v in (tau, self.t_ss) if lo <= v <= hi]
             taus = np.unique(np.concatenate([grid, extra]))
-        # capture stepping: the swing hip may bend once (not yet while turning: there the
-        # line-searched passes stop early, and with the knot more swings were left across
-        # the stance foot, measured 10 of 72 pushed turns within a foot width against 6)
-        knot = search and not late and turn == 0.0
+        # capture stepping: the swing hip may bend once, turning too (with the timed
+        # crossovers of threelp.crossovers: measured over the 72 pushed turns at 0.98 / 1 /
+        # 1.02 x their force, 2 fall at their force against 7 without the knot, 13 not
+        # robust against 21; before the timed crossovers the knot while turning left more
+        # swings across the stance foot)
+        knot = search and not late
         signs = None
         if search and not late:  # each landing time also as a crossover clear of the foot
             walk = float(np.sign(self.end @ AHEAD)) or 1.0
