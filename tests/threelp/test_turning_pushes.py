@@ -10,15 +10,13 @@ passes through the stance foot; each at the push's force and 2 % either side of 
 A push against the turn makes the landing being walked turn less (``threelp.steering``):
 a frame that yaws away from the push would turn the walk's own momentum toward it.
 
-Known shortfall (strict xfails, each measured): at their force 5 of the 72 pushes fall, all
-pushes toward the stance foot
-(``test_every_turning_fall_is_a_push_toward_the_stance_foot``): the turning plans do not
-bend the swing hip yet (``threelp.stepping``; on a straight line the knot catches 3 of
-these 5), so a crossover cannot go around the stance foot. Of the 67 caught, 5 pass the
-swing foot closer than a foot width beside the stance foot, 2 of them through it, after a
-crossover landing (``PASSES``; the straight walk: none), and 6 more do not hold 2 % either
-side of their force (``ROBUST``: 4 fall, forward and sideways pushes among them, 2 pass the
-stance foot).
+Known shortfall (strict xfails, each measured): at their force 2 of the 72 pushes fall,
+30 % of the weight for 0.2 s away from the stance foot (the straight walk catches them);
+of the 70 caught, 5 pass the swing foot closer than a foot width beside the stance foot
+(``PASSES``: one through it by 5 mm), and 6 more do not hold 2 % either side of their
+force (``ROBUST``).  The swing hip bends while turning too, with the timed crossovers
+(``threelp.crossovers``); without them 7 fell at their force and 21 were not robust
+(the pushes acting exactly over their windows; ``threelp.walker_pushes``).
 """
 
 from __future__ import annotations
@@ -33,34 +31,33 @@ from threelp.steering import TURN_CHANGE
 from threelp.walker import GaitParameters, Walker
 
 RATE = 0.5  # [rad/s]
-_SIDE = "toward the stance foot: turning, the swing hip is not bent, so no crossover"
 FALLS = {  # (rate sign, push, direction, onset): how it falls (measured)
-    (1, "30% x 0.2 s", "right", 0.6): _SIDE,
-    (-1, "15% x 0.5 s", "right", 0.0): _SIDE + ", a crossed step beyond 0.8 foot length",
-    (-1, "15% x 0.5 s", "right", 0.3): _SIDE + ", the swing foot beyond the leg's reach",
-    (-1, "30% x 0.2 s", "right", 0.0): _SIDE,
-    (-1, "30% x 0.2 s", "right", 0.3): _SIDE + " (at 0.98 x the swing passes 92 mm beside "
-    "the stance foot)",
+    (1, "30% x 0.2 s", "left", 0.3): "a step 0.62 m wide, beyond the width limit, 4 strides "
+    "on (caught at 0.98 and 1.02 x)",
+    (-1, "30% x 0.2 s", "left", 0.0): "the swing foot out of the leg's reach (0.91 m from the "
+    "hip) 5 strides on; at 0.98 x the pelvis beside the stance foot",
 }
-_CROSSED = ("caught, but a crossover landing leaves the next swing foot across the stance "
-            "foot, and its one path per landing cannot go around it")
 PASSES = {  # caught, but the swing foot passes closer than a foot width (measured at 60 Hz)
-    (1, "15% x 0.5 s", "backward", 0.6): "brushes the stance foot, 81 mm beside it",
-    (1, "15% x 0.5 s", "left", 0.3): _CROSSED + ": 47 mm through",
-    (1, "30% x 0.2 s", "forward", 0.0): "brushes the stance foot, 90 mm beside it",
-    (1, "10% x 0.5 s", "right", 0.0): _CROSSED + ": 146 mm through",
-    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 44 mm beside it (41-59 "
+    (1, "30% x 0.2 s", "right", 0.3): "the swing 5 mm through the stance foot",
+    (1, "10% x 0.5 s", "right", 0.0): "brushes the stance foot, 69 mm beside it (87 mm at "
+    "0.98 x)",
+    (-1, "15% x 0.5 s", "forward", 0.3): "brushes the stance foot, 76 mm beside it",
+    (-1, "15% x 0.5 s", "forward", 0.6): "brushes the stance foot, 48 mm beside it (46-51 mm "
+    "at 0.98-1.02 x)",
+    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 67 mm beside it (64-78 "
     "mm at 0.98-1.02 x)",
 }
 ROBUST = {  # caught at the push's force, but not 2 % either side (``test_recovery.SCALES``)
-    (1, "15% x 0.5 s", "right", 0.3): "at 0.98 x the swing passes 82 mm through the stance "
-    "foot after a crossover landing",
-    (1, "30% x 0.2 s", "right", 0.3): "falls at 1.02 x: " + _SIDE,
-    (1, "15% x 0.5 s", "right", 0.0): "falls at 1.02 x: " + _SIDE,
-    (-1, "15% x 0.5 s", "forward", 0.0): "falls at 1.02 x",
-    (-1, "15% x 0.5 s", "forward", 0.6): "at 1.02 x the swing brushes the stance foot, 82 mm "
-    "beside it",
-    (-1, "15% x 0.5 s", "left", 0.6): "falls at 0.98 x",
+    (1, "15% x 0.5 s", "right", 0.3): "falls at 0.98 x (the swing foot out of reach), at "
+    "1.02 x brushes the stance foot 94 mm beside it",
+    (1, "30% x 0.2 s", "left", 0.0): "at 1.02 x the swing passes 66 mm beside the stance foot",
+    (1, "30% x 0.2 s", "right", 0.0): "falls at 1.02 x (the swing foot out of reach)",
+    (1, "30% x 0.2 s", "right", 0.6): "at 0.98 x the swing passes 39 mm beside the stance "
+    "foot",
+    (-1, "10% x 0.5 s", "right", 0.0): "at 1.02 x the swing passes 81 mm beside the stance "
+    "foot",
+    (-1, "10% x 0.5 s", "right", 0.3): "at 1.02 x the swing passes 65 mm beside the stance "
+    "foot",
 }
 KNOWN_TURNING = FALLS | PASSES | ROBUST
 CASES = [pytest.param(sign, name, d, o, marks=pytest.mark.xfail(
@@ -103,14 +100,6 @@ def test_a_push_during_a_turn_is_recovered(sign: int, push: str, direction: str,
         assert w.stride == twin.stride and w.turn == twin.turn
         assert np.abs(w.errors[-1] - twin.errors[-1]).max() < 1e-3  # back on the turn
     assert np.abs(twin.errors[-1]).max() > 1e-2  # and that is not the straight walk
-
-
-def test_every_turning_fall_is_a_push_toward_the_stance_foot() -> None:
-    """The turning falls (``FALLS``, each a strict xfail) are pushes toward the stance foot
-    (pushed right on the right foot), which the straight walk catches with a timed
-    crossover (``threelp.crossovers``: with the swing hip's knot, which turning plans do
-    not bend yet)."""
-    assert {d for (_, _, d, _) in FALLS} == {"right"}
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])
