@@ -55,15 +55,13 @@ def share(crossing: np.ndarray) -> np.ndarray:
     return np.where(a > 1.0, a - 1.0, 0.0)
 
 
-def variants(signs: list[float], Q: np.ndarray, knot: bool) -> tuple[list[float], bool]:
+def variants(signs: list[float], Q: np.ndarray) -> tuple[list[float], bool]:
     """The crossover codes to try from the state ``Q`` (12, right-stance frame): ``signs``
-    (the free landing and the crossovers clear ahead and behind), and where the swing
-    hip bends (``knot``) the timed ones (``CROSS_AT``) the way along the walk (``signs[1]``),
-    or, for a swing that starts across the stance foot, the way it is clear of it now;
-    and whether it starts across."""
+    (the free landing and the crossovers clear ahead and behind) and the timed ones
+    (``CROSS_AT``) the way along the walk (``signs[1]``), or, for a swing that starts
+    across the stance foot, the way it is clear of it now; and whether it starts
+    across."""
     across = float(SIDE @ Q) > 0.0
-    if not knot:
-        return list(signs), across
     way = (float(np.sign(AHEAD @ Q)) or signs[1]) if across else signs[1]
     return list(signs) + [way * (1.0 + c) for c in CROSS_AT], across
 

@@ -154,43 +154,53 @@ class StepPlanner(StepLimits, LandingMaps):
             taus = np.unique(np.concatenate([grid, extra]))
         # capture stepping: the swing hip may bend once, turning too (with the timed
         # crossovers of threelp.crossovers: measured over the 72 pushed turns at 0.98 / 1 /
-        # 1.02 x their force, 2 fall at their force against 7 without the knot, 13 not
+        # 1.02 x their force, 1 falls at its force against 7 without the knot, 11 are not
         # robust against 21; before the timed crossovers the knot while turning left more
         # swings across the stance foot)
         knot = search and not late
-        signs = None
-        if search and not late:  # each landing time also as a crossover clear of the foot
-            walk = float(np.sign(self.end @ AHEAD)) or 1.0
-            signs = [0.0] + [walk * v for v in VARIANTS]
+        if knot:
+            knots = knot_times(s0, taus, self.r_min)
+            maps = (*self.knot_maps(t, taus, SAMPLES, knots), knots)
+        else:
+            maps = (self.maps(t, taus, SAMPLES), None, None)
         rows = self._landing_rows(turn, landing)
         # side-stepping, the free landing stays on its own side (held crossovers cross)
-        own = bool(side_step) and (signs is not None or cross == 0.0)
-        args = (Q, t, s0, late, search, knot, current, target, anchor, force, rows, own)
-        return self._select(self._candidates(taus, signs, *args), tau, cross, current,
-                            side_step)
+        own = bool(side_step) and (knot or cross == 0.0)
+        args = (maps, Q, t, s0, late, search, knot, current, target, anchor, force, rows, own)
+        if not knot:
+            return self._select(self._candidates(taus, None, False, *args), tau, cross,
+                                current, side_step)
+        # each landing time also as the crossovers clear of the foot, solved only where
+        # the free landing meets a limit (the only case a crossover is taken in)
+        walk = float(np.sign(self.end @ AHEAD)) or 1.0
+        codes, across = crossovers.variants([0.0] + [walk * v for v in VARIANTS], Q)
+        c = self._candidates(taus, codes[:1], across, *args)
+        if self._crossover_wanted(c, side_step):
+            c = _Candidates(*(None if a is None else np.concatenate([a, b])
+                              for a, b in zip(c, self._candidates(taus, codes[1:], across,
+                                                                  *args), strict=True)))
+        return self._select(c, tau, cross, current, side_step)
 
-    def _candidates(self, taus: np.ndarray, signs: list[float] | None, Q: np.ndarray,
-                    t: float, s0: float, late: bool, search: bool, knot: bool,
+    def _candidates(self, taus: np.ndarray, codes: list[float] | None, across: bool,
+                    maps: tuple[np.ndarray, np.ndarray | None, np.ndarray | None],
+                    Q: np.ndarray, t: float, s0: float, late: bool, search: bool, knot: bool,
                     current: np.ndarray, target: np.ndarray, anchor: np.ndarray,
                     force: np.ndarray | None,
                     rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
                     own_side: bool = False) -> _Candidates:
-        """Every landing time ``taus`` as each crossover variant of ``signs`` (``None``:
-        none), solved; ``own_side``: the free landing on its own side of the stance foot."""
-        if knot:
-            knots = knot_times(s0, taus, self.r_min)
-            Phi, Pw = self.knot_maps(t, taus, SAMPLES, knots)
-        else:
-            Phi = self.maps(t, taus, SAMPLES)
+        """Every landing time ``taus`` as each crossover code of ``codes`` (``None``: none;
+        ``threelp.crossovers``, the swing starting ``across`` the stance foot or not),
+        solved from the landing ``maps`` ``(Phi, Pw, knots)`` (``knot_maps`` or ``maps``);
+        ``own_side``: the free landing on its own side of the stance foot."""
+        Phi, Pw, knots = maps
         crossing = guards = None
-        if signs is not None:
+        if codes is not None:
             n = len(taus)
-            variants, across = crossovers.variants(signs, Q, knot)
-            taus, Phi = np.tile(taus, len(variants)), np.concatenate([Phi] * len(variants))
+            taus, Phi = np.tile(taus, len(codes)), np.concatenate([Phi] * len(codes))
             if knot:
-                knots = np.tile(knots, len(variants))
-                Pw = np.concatenate([Pw] * len(variants))
-            crossing = np.repeat(variants, n)
+                knots = np.tile(knots, len(codes))
+                Pw = np.concatenate([Pw] * len(codes))
+            crossing = np.repeat(np.asarray(codes, dtype=float), n)
             t_cross = crossovers.share(crossing) * taus
             if t_cross.any():
                 guards = crossovers.guards(s0 + sample_elapsed(s0, taus, SAMPLES), t_cross,
@@ -212,17 +222,21 @@ class StepPlanner(StepLimits, LandingMaps):
         J[~ok] = np.inf
         return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen, fall)
 
+    @staticmethod
+    def _crossover_wanted(c: _Candidates, side_step: bool | None) -> bool:
+        """Whether the best free landing of ``c`` meets a limit (penalty above
+        ``CROSSOVER_PENALTY``; side-stepping: a fall limit, the others counted at
+        ``SIDE_STEP_SOFT``): only then may a crossover be taken."""
+        i = int(np.argmin(c.J))
+        need = c.fall[i] + SIDE_STEP_SOFT * (c.pen[i] - c.fall[i]) if side_step else c.pen[i]
+        return bool(need > CROSSOVER_PENALTY)
+
     def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray,
                 side_step: bool | None = None) -> tuple[Plan, float, float]:
-        """The least-cost candidate: a crossover only where the free landing meets a
-        limit (side-stepping: a fall limit, the others counted at ``SIDE_STEP_SOFT``), and
-        the landing planned so far unless another is better by ``HOLD``."""
+        """The least-cost candidate (crossovers are there only where the free landing
+        meets a limit, ``_crossover_wanted``), and the landing planned so far unless
+        another is better by ``HOLD``."""
         J, crossing = c.J, c.crossing
-        if crossing is not None:
-            free_best = np.flatnonzero(crossing == 0.0)[np.argmin(J[crossing == 0.0])]
-            need = c.fall + SIDE_STEP_SOFT * (c.pen - c.fall) if side_step else c.pen
-            if need[free_best] <= CROSSOVER_PENALTY:
-                J = np.where(crossing == 0.0, J, np.inf)
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts
             return Plan(np.asarray(current, dtype=float).copy(), tau,
                         side_step=side_step), np.inf, np.inf

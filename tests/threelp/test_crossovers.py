@@ -33,11 +33,11 @@ def test_codes_and_variants() -> None:
     Q = np.zeros(12)
     Q[1], Q[0] = 0.2, -0.3  # the swing foot a foot width out on its own side, behind
     signs = [0.0, 1.0, -1.0]
-    assert crossovers.variants(signs, Q, knot=False) == (signs, False)
-    codes, across = crossovers.variants(signs, Q, knot=True)
+    codes, across = crossovers.variants(signs, Q)
+    assert codes[:3] == signs
     assert not across and codes[3:] == [1.0 + c for c in crossovers.CROSS_AT]
     Q[1] = -0.2  # across the stance foot (after a crossed landing), behind it
-    codes, across = crossovers.variants(signs, Q, knot=True)
+    codes, across = crossovers.variants(signs, Q)
     assert across and codes[3:] == [-(1.0 + c) for c in crossovers.CROSS_AT]
 
 
