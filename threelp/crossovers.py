@@ -39,9 +39,11 @@ import numpy as np
 
 from threelp.step_limits import AHEAD, SIDE
 
-__all__ = ["CLEAR", "CROSS_AT", "GUARDED", "OWN", "clear_rows", "guards", "share",
-           "variants"]
+__all__ = ["CLEAR", "CROSSOVER_PENALTY", "CROSS_AT", "GUARDED", "OWN", "VARIANTS",
+           "clear_rows", "guards", "share", "variants", "wanted"]
 
+VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
+CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
 CROSS_AT = (0.5, 0.6, 0.7)  # shares of the single support where timed crossovers cross
 GUARDED = -1  # a sample's no-crossing row counts by its distance (``SAMPLE_REACH``)
 OWN = 1  # flag: the swing foot a foot width on its own side of the stance foot
@@ -55,15 +57,24 @@ def share(crossing: np.ndarray) -> np.ndarray:
     return np.where(a > 1.0, a - 1.0, 0.0)
 
 
-def variants(signs: list[float], Q: np.ndarray) -> tuple[list[float], bool]:
-    """The crossover codes to try from the state ``Q`` (12, right-stance frame): ``signs``
-    (the free landing and the crossovers clear ahead and behind) and the timed ones
-    (``CROSS_AT``) the way along the walk (``signs[1]``), or, for a swing that starts
-    across the stance foot, the way it is clear of it now; and whether it starts
-    across."""
+def variants(walk: float, Q: np.ndarray) -> tuple[list[float], bool]:
+    """The crossover codes to try from the state ``Q`` (12, right-stance frame) of a walk
+    whose steps go the way ``walk`` (+1 / -1) along x: the free landing, the crossovers
+    clear ahead and behind (``VARIANTS``) and the timed ones (``CROSS_AT``) the way
+    along the walk, or, for a swing that starts across the stance foot, the way it is
+    clear of it now; and whether it starts across."""
     across = float(SIDE @ Q) > 0.0
-    way = (float(np.sign(AHEAD @ Q)) or signs[1]) if across else signs[1]
-    return list(signs) + [way * (1.0 + c) for c in CROSS_AT], across
+    way = (float(np.sign(AHEAD @ Q)) or walk) if across else walk
+    return [0.0] + [walk * v for v in VARIANTS] + [way * (1.0 + c) for c in CROSS_AT], across
+
+
+def wanted(J: np.ndarray, pen: np.ndarray, fall: np.ndarray, soft: float = 1.0) -> bool:
+    """Whether the best (least ``J``) free landing meets a limit: its penalty ``pen``
+    above ``CROSSOVER_PENALTY``, the part not from the limits that are a fall (``pen -
+    fall``) counted at ``soft`` (a side-step counts the fall limits only, mostly); only
+    then may a crossover be taken."""
+    i = int(np.argmin(J))
+    return bool(fall[i] + soft * (pen[i] - fall[i]) > CROSSOVER_PENALTY)
 
 
 def guards(s: np.ndarray, t_cross: np.ndarray, across: bool) -> np.ndarray:

@@ -35,7 +35,7 @@ or behind, where the legs do not collide); with the knot also as the timed
 crossovers of ``threelp.crossovers`` (crossing, or uncrossing a swing that starts across,
 at a given share of the single support, the no-crossing rows by the sample's time); a
 crossover is taken only when the best free landing meets a limit (penalty above
-``CROSSOVER_PENALTY``).  A push the planner first
+``crossovers.CROSSOVER_PENALTY``).  A push the planner first
 meets late in the single support (past ``SIDE_STEP_SHARE`` of ``t_ss``; decided at the
 stride's first capture plan and held for the stride, ``Plan.side_step``) is caught with a
 side-step: the free landing stays on its own side of the stance foot, and a crossover is
@@ -81,8 +81,6 @@ REGULARIZE = 0.3  # share of the time-projection objective kept in capture stepp
 CANDIDATES = 9  # grid points of the landing time
 QP_PASSES = 20  # semismooth Newton passes on the soft constraints' active sets
 LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized objective
-VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
-CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
 SIDE_STEP_SHARE = 0.4  # share of t_ss: a push first met later than this is side-stepped
 SIDE_STEP_SOFT = 0.1  # ... where the limits that are not a fall count this share
 HOLD = 0.05  # share of J by which another landing time must beat the planned one
@@ -173,9 +171,9 @@ class StepPlanner(StepLimits, LandingMaps):
         # each landing time also as the crossovers clear of the foot, solved only where
         # the free landing meets a limit (the only case a crossover is taken in)
         walk = float(np.sign(self.end @ AHEAD)) or 1.0
-        codes, across = crossovers.variants([0.0] + [walk * v for v in VARIANTS], Q)
+        codes, across = crossovers.variants(walk, Q)
         c = self._candidates(taus, codes[:1], across, *args)
-        if self._crossover_wanted(c, side_step):
+        if crossovers.wanted(c.J, c.pen, c.fall, SIDE_STEP_SOFT if side_step else 1.0):
             c = _Candidates(*(None if a is None else np.concatenate([a, b])
                               for a, b in zip(c, self._candidates(taus, codes[1:], across,
                                                                   *args), strict=True)))
@@ -222,19 +220,10 @@ class StepPlanner(StepLimits, LandingMaps):
         J[~ok] = np.inf
         return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen, fall)
 
-    @staticmethod
-    def _crossover_wanted(c: _Candidates, side_step: bool | None) -> bool:
-        """Whether the best free landing of ``c`` meets a limit (penalty above
-        ``CROSSOVER_PENALTY``; side-stepping: a fall limit, the others counted at
-        ``SIDE_STEP_SOFT``): only then may a crossover be taken."""
-        i = int(np.argmin(c.J))
-        need = c.fall[i] + SIDE_STEP_SOFT * (c.pen[i] - c.fall[i]) if side_step else c.pen[i]
-        return bool(need > CROSSOVER_PENALTY)
-
     def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray,
                 side_step: bool | None = None) -> tuple[Plan, float, float]:
         """The least-cost candidate (crossovers are there only where the free landing
-        meets a limit, ``_crossover_wanted``), and the landing planned so far unless
+        meets a limit, ``crossovers.wanted``), and the landing planned so far unless
         another is better by ``HOLD``."""
         J, crossing = c.J, c.crossing
         if not np.isfinite(J).any():  # no landing map was usable: keep what acts

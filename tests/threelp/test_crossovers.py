@@ -32,13 +32,23 @@ def test_codes_and_variants() -> None:
     assert np.allclose(crossovers.share(codes), [0.0, 0.0, 0.0, 0.6, 0.5])
     Q = np.zeros(12)
     Q[1], Q[0] = 0.2, -0.3  # the swing foot a foot width out on its own side, behind
-    signs = [0.0, 1.0, -1.0]
-    codes, across = crossovers.variants(signs, Q)
-    assert codes[:3] == signs
+    codes, across = crossovers.variants(1.0, Q)
+    assert codes[:3] == [0.0, 1.0, -1.0]
     assert not across and codes[3:] == [1.0 + c for c in crossovers.CROSS_AT]
     Q[1] = -0.2  # across the stance foot (after a crossed landing), behind it
-    codes, across = crossovers.variants(signs, Q)
+    codes, across = crossovers.variants(1.0, Q)
     assert across and codes[3:] == [-(1.0 + c) for c in crossovers.CROSS_AT]
+
+
+def test_a_crossover_is_wanted_only_where_the_free_landing_meets_a_limit() -> None:
+    J = np.array([2.0, 1.0, 3.0])  # the second is the best free landing
+    limit = crossovers.CROSSOVER_PENALTY
+    pen = np.array([0.0, 2 * limit, 0.0])
+    assert crossovers.wanted(J, pen, np.zeros(3))
+    assert not crossovers.wanted(J, pen / 4, np.zeros(3))
+    # side-stepping counts the limits that are not a fall at a share only
+    assert not crossovers.wanted(J, pen, np.zeros(3), soft=0.1)
+    assert crossovers.wanted(J, pen, pen, soft=0.1)
 
 
 @pytest.mark.parametrize("onset", [0.0, 0.3])
