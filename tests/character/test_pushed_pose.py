@@ -1,5 +1,5 @@
-"""The figure while the walker catches a push (issue 14's acceptance pushes that it
-catches at their force, ``test_recovery.FALLS`` aside; 70 kg, 1.7 m, 1 m/s): its pelvis
+"""The figure while the walker catches a push (issue 14's 36 acceptance pushes, every one
+caught at its force; 70 kg, 1.7 m, 1 m/s): its pelvis
 stays above 70 % of the hip height.
 
 A person catching these pushes lowers the pelvis a few centimetres.  The figure's legs
@@ -23,12 +23,11 @@ import pytest
 
 from character.human import human_pose
 from tests.threelp.push_trials import DIRECTIONS, ONSETS, push_trial
-from tests.threelp.test_recovery import FALLS, PUSHES, WEIGHT
+from tests.threelp.test_recovery import PUSHES, WEIGHT
 from threelp import GaitParameters, Walker
 
 LOWEST = 0.7  # x h1: the lowest pelvis the figure may show while catching a push
-CASES = [(name, d, o) for name in PUSHES for d in DIRECTIONS for o in ONSETS
-         if (name, d, o) not in FALLS]
+CASES = [(name, d, o) for name in PUSHES for d in DIRECTIONS for o in ONSETS]
 
 
 @pytest.mark.parametrize("push, direction, onset", CASES)
