@@ -149,6 +149,15 @@ class StepLimits:
             self.w_min = min(self.w_min, float((-(Q @ SIDE))[near].min()) - NOMINAL_MARGIN)
         self.cross = max(self.cross, float(Q[-1] @ SIDE) + NOMINAL_MARGIN)
 
+    def within_fall_limits(self, q: np.ndarray) -> bool:
+        """Whether the states ``q`` (k, 12) keep inside the limits beyond which the walker
+        falls (``threelp.walker_falls``): the pelvis within the step limits of the stance
+        foot, the swing foot within the leg's reach of the pelvis."""
+        lim = np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * self.h1
+        reach = np.abs(q[:, 0:2] - q[:, 2:4]).max()
+        pelvis = np.abs(q[:, 2:4] - q[:, 4:6]).max(axis=0)
+        return bool(reach <= STEP_LENGTH_LIMIT * self.h1 and np.all(pelvis <= lim))
+
     def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                      force: np.ndarray | None, Cc: np.ndarray,
                      crossing: np.ndarray | None = None, start: float | None = None,

@@ -52,12 +52,13 @@ All candidates are solved together: a batched semismooth Newton iteration on the
 constraints (each pass one small linear solve per candidate, ``QP_PASSES`` at most: fewer
 left the active sets unsettled, and the plan, the feet and the ground forces jumped from
 frame to frame under a push). The least cost wins, but the landing time planned so far
-stays unless another is better by ``HOLD``.
+stays unless another is better by ``HOLD``, and a capture plan that would fall between
+the constraint samples gives way to the next (``threelp.plan_choice``).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -65,8 +66,9 @@ from threelp import crossovers
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
 from threelp.landing_maps import LandingMaps, sample_elapsed
 from threelp.least_squares import solve_or_lstsq
+from threelp.plan_choice import Candidates, PlanChoice
 from threelp.step_limits import AHEAD, FALL_WEIGHT, PENALTY, SAMPLE_REACH, SIDE, StepLimits
-from threelp.swing_knot import LATE_SHARE, Knot, Plan, knot_times
+from threelp.swing_knot import LATE_SHARE, Plan, knot_times
 from threelp.yaw import landing_map
 
 if TYPE_CHECKING:
@@ -83,27 +85,10 @@ QP_PASSES = 20  # semismooth Newton passes on the soft constraints' active sets
 LINE_SEARCH = 6  # step halvings of a pass that would raise the penalized objective
 SIDE_STEP_SHARE = 0.4  # share of t_ss: a push first met later than this is side-stepped
 SIDE_STEP_SOFT = 0.1  # ... where the limits that are not a fall count this share
-HOLD = 0.05  # share of J by which another landing time must beat the planned one
 SAMPLES = 8  # constraint samples per candidate (the last is the landing)
 
 
-class _Candidates(NamedTuple):
-    """The solved candidates of one plan: landing times, knots (``None``: no knot),
-    crossover variants (``None``: none), ``u = u0 + Uz z``, cost, penalty and the
-    penalty's share from the limits that are a fall."""
-
-    taus: np.ndarray
-    knots: np.ndarray | None
-    crossing: np.ndarray | None
-    u0: np.ndarray
-    Uz: np.ndarray
-    z: np.ndarray
-    J: np.ndarray
-    pen: np.ndarray
-    fall: np.ndarray
-
-
-class StepPlanner(StepLimits, LandingMaps):
+class StepPlanner(StepLimits, LandingMaps, PlanChoice):
     """The landing-time and input search of one ``TimeProjection`` (right-stance frame)."""
 
     def __init__(self, ctrl: TimeProjection, next_error: np.ndarray) -> None:
@@ -174,10 +159,11 @@ class StepPlanner(StepLimits, LandingMaps):
         codes, across = crossovers.variants(walk, Q)
         c = self._candidates(taus, codes[:1], across, *args)
         if crossovers.wanted(c.J, c.pen, c.fall, SIDE_STEP_SOFT if side_step else 1.0):
-            c = _Candidates(*(None if a is None else np.concatenate([a, b])
+            c = Candidates(*(None if a is None else np.concatenate([a, b])
                               for a, b in zip(c, self._candidates(taus, codes[1:], across,
                                                                   *args), strict=True)))
-        return self._select(c, tau, cross, current, side_step)
+        return self._select(c, tau, cross, current, side_step,
+                            lambda i: self._walks_clear(c, i, t, Q, force))
 
     def _candidates(self, taus: np.ndarray, codes: list[float] | None, across: bool,
                     maps: tuple[np.ndarray, np.ndarray | None, np.ndarray | None],
@@ -185,7 +171,7 @@ class StepPlanner(StepLimits, LandingMaps):
                     current: np.ndarray, target: np.ndarray, anchor: np.ndarray,
                     force: np.ndarray | None,
                     rows: tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray],
-                    own_side: bool = False) -> _Candidates:
+                    own_side: bool = False) -> Candidates:
         """Every landing time ``taus`` as each crossover code of ``codes`` (``None``: none;
         ``threelp.crossovers``, the swing starting ``across`` the stance foot or not),
         solved from the landing ``maps`` ``(Phi, Pw, knots)`` (``knot_maps`` or ``maps``);
@@ -218,32 +204,7 @@ class StepPlanner(StepLimits, LandingMaps):
                                       float(SIDE @ Q) if knot else None, own_side, guards)
         J = J + TIMING_WEIGHT * ((taus - self.t_ss) / self.t_ss) ** 2
         J[~ok] = np.inf
-        return _Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen, fall)
-
-    def _select(self, c: _Candidates, tau: float, cross: float, current: np.ndarray,
-                side_step: bool | None = None) -> tuple[Plan, float, float]:
-        """The least-cost candidate (crossovers are there only where the free landing
-        meets a limit, ``crossovers.wanted``), and the landing planned so far unless
-        another is better by ``HOLD``."""
-        J, crossing = c.J, c.crossing
-        if not np.isfinite(J).any():  # no landing map was usable: keep what acts
-            return Plan(np.asarray(current, dtype=float).copy(), tau,
-                        side_step=side_step), np.inf, np.inf
-        i = int(np.argmin(J))
-        # the landing planned so far stays unless another is better by HOLD (a plan that
-        # flips between near-equal landings from frame to frame jerks the feet and forces)
-        held = c.taus == tau if crossing is None else (c.taus == tau) & (crossing == cross)
-        same = np.flatnonzero(held & np.isfinite(J))
-        if same.size:
-            k = int(same[np.argmin(J[same])])
-            if J[k] <= J[i] * (1.0 + HOLD):
-                i = k
-        u = c.u0[i] + c.Uz[i] @ c.z[i]
-        bend = Knot(float(c.knots[i]), u[8:10]) if c.knots is not None and \
-            np.isfinite(c.knots[i]) else None
-        side = 0.0 if crossing is None else float(crossing[i])
-        return (Plan(u[:8], float(c.taus[i]), bend, side, side_step), float(J[i]),
-                float(c.pen[i]))
+        return Candidates(taus, knots if knot else None, crossing, u0, Uz, z, J, pen, fall)
 
     def _landing_rows(self, turn: float, landing: np.ndarray | None
                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:

@@ -79,3 +79,17 @@ def test_a_push_toward_the_stance_foot_is_caught_with_a_crossover(
     assert min(passes) > FOOT_WIDTH * w.model.body.foot_length - 0.005
     monkeypatch.setattr(crossovers, "CROSS_AT", ())
     assert push_trial("right", onset, 0.3 * WEIGHT, 0.2)[0] is not None
+
+
+def test_a_plan_that_would_fall_between_samples_gives_way(monkeypatch: pytest.MonkeyPatch
+                                                          ) -> None:
+    """Pushed toward the stance foot at 30 % of the stride with 27 N s (0.2 s), the best
+    plan after the crossed landing is a long uncrossing swing that leaves the swing foot
+    out of the leg's reach between the planner's samples; walked again densely it is
+    refused for the next (``threelp.plan_choice``), and the push is caught."""
+    from threelp import plan_choice
+
+    assert push_trial("right", 0.3, 27.0 / 0.2, 0.2)[0] is None
+    monkeypatch.setattr(plan_choice, "VERIFY", 0)
+    fall = push_trial("right", 0.3, 27.0 / 0.2, 0.2)[0]
+    assert fall is not None and "reach" in str(fall)

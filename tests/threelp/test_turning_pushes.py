@@ -13,7 +13,7 @@ a frame that yaws away from the push would turn the walk's own momentum toward i
 Known shortfall (strict xfails, each measured): at its force 1 of the 72 pushes falls,
 30 % of the weight for 0.2 s away from the stance foot (the straight walk catches it);
 of the 71 caught, 5 pass the swing foot closer than a foot width beside the stance foot
-(``PASSES``: one through it by 5 mm), and 5 more do not hold 2 % either side of their
+(``PASSES``: one through it by 5 mm), and 4 more do not hold 2 % either side of their
 force (``ROBUST``).  The swing hip bends while turning too, with the timed crossovers
 (``threelp.crossovers``); without them 7 fell at their force and 21 were not robust
 (the pushes acting exactly over their windows; ``threelp.walker_pushes``).
@@ -48,7 +48,6 @@ ROBUST = {  # caught at the push's force, but not 2 % either side (``test_recove
     (1, "15% x 0.5 s", "right", 0.3): "falls at 0.98 x (the swing foot out of reach), at "
     "1.02 x brushes the stance foot 94 mm beside it",
     (1, "30% x 0.2 s", "left", 0.0): "at 1.02 x the swing passes 66 mm beside the stance foot",
-    (1, "30% x 0.2 s", "right", 0.0): "falls at 1.02 x (the swing foot out of reach)",
     (1, "30% x 0.2 s", "right", 0.6): "the swing passes 39 / 88 mm beside the stance foot at "
     "0.98 / 1.02 x",
     (-1, "30% x 0.2 s", "left", 0.0): "falls at 0.98 and 1.02 x (the pelvis beside the stance "
