@@ -59,6 +59,22 @@ def benchmarks(h: Harness) -> None:
              target=4e-3, baseline_name="re-planning under one push", baseline_seconds=t_push,
              note="app.planned_steps takes one at most 4 times a second")
 
+    # the frames that search: a push toward the stance foot caught with a timed crossover
+    slow = []
+    for _ in range(3):
+        cat = Walker.from_parameters(GaitParameters())
+        cat.advance(2.3 * cat.gait.t_stride)
+        cat.push((0.0, -0.3 * cat.model.weight), 0.2)
+        times = []
+        for _ in range(30):
+            t0 = time.perf_counter()
+            cat.advance(frame)
+            times.append(time.perf_counter() - t0)
+        slow.append(sorted(times)[-5:])
+    h.record("Walker.advance(1/60), the 5 slowest frames of a catch", float(np.median(slow)),
+             target=frame, baseline_name="re-planning under one push", baseline_seconds=t_push,
+             note="median of them; 41 N s toward the stance foot at 30 %: capture searches")
+
     flood = Walker.from_parameters(GaitParameters())
     t0 = time.perf_counter()
     for k in range(20_000):  # 20,000 clicks; the schedule keeps them bounded
