@@ -47,6 +47,7 @@ import numpy as np
 
 from threelp.capturability import CROSS, FOOT_WIDTH, capture_regions, landing_offset, limits
 from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
+from threelp.walker_falls import fall_reason
 
 if TYPE_CHECKING:
     from threelp.gait import Gait
@@ -151,12 +152,9 @@ class StepLimits:
 
     def within_fall_limits(self, q: np.ndarray) -> bool:
         """Whether the states ``q`` (k, 12) keep inside the limits beyond which the walker
-        falls (``threelp.walker_falls``): the pelvis within the step limits of the stance
-        foot, the swing foot within the leg's reach of the pelvis."""
-        lim = np.array([STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT]) * self.h1
-        reach = np.abs(q[:, 0:2] - q[:, 2:4]).max()
-        pelvis = np.abs(q[:, 2:4] - q[:, 4:6]).max(axis=0)
-        return bool(reach <= STEP_LENGTH_LIMIT * self.h1 and np.all(pelvis <= lim))
+        falls (``threelp.walker_falls.fall_reason``: the pelvis within the step limits of
+        the stance foot, the swing foot within the leg's reach of the pelvis)."""
+        return all(fall_reason(x, self.h1) is None for x in q)
 
     def _constraints(self, qc: np.ndarray, qz: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                      force: np.ndarray | None, Cc: np.ndarray,

@@ -23,7 +23,26 @@ from threelp.gait import STEP_LENGTH_LIMIT, STEP_WIDTH_LIMIT
 if TYPE_CHECKING:
     from threelp.walker import Walker
 
-__all__ = ["WalkerFalls"]
+__all__ = ["WalkerFalls", "fall_reason"]
+
+
+def fall_reason(q: np.ndarray, h1: float) -> str | None:
+    """Why the state ``q`` (12) is not walkable (``None``: it is): not finite, the pelvis
+    beyond the step limits of the stance foot, or the swing foot beyond the leg's reach
+    (``STEP_LENGTH_LIMIT`` h1 from the hip per axis); ``h1`` [m] the pelvis height."""
+    if not np.all(np.isfinite(q)):
+        return "the state is not finite"
+    if abs(q[2] - q[4]) > STEP_LENGTH_LIMIT * h1:
+        return (f"pelvis {abs(q[2] - q[4]):.2f} m ahead/behind the stance foot "
+                f"(limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
+    if abs(q[3] - q[5]) > STEP_WIDTH_LIMIT * h1:
+        return (f"pelvis {abs(q[3] - q[5]):.2f} m beside the stance foot "
+                f"(limit {STEP_WIDTH_LIMIT:g} h1 = {STEP_WIDTH_LIMIT * h1:.2f} m)")
+    reach = q[0:2] - q[2:4]
+    if abs(reach[0]) > STEP_LENGTH_LIMIT * h1 or abs(reach[1]) > STEP_LENGTH_LIMIT * h1:
+        return (f"swing foot {np.hypot(*reach):.2f} m from the hip, out of the leg's "
+                f"reach (limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
+    return None
 
 
 class WalkerFalls:
@@ -31,22 +50,9 @@ class WalkerFalls:
 
     def _check_state(self: Walker) -> bool:
         """The state at an event is walkable (else a fall)."""
-        q, h1 = self.q, self.model.body.h1
-        if not np.all(np.isfinite(q)):
-            self._fall("the state is not finite")
-            return False
-        if abs(q[2] - q[4]) > STEP_LENGTH_LIMIT * h1:
-            self._fall(f"pelvis {abs(q[2] - q[4]):.2f} m ahead/behind the stance foot "
-                       f"(limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
-            return False
-        if abs(q[3] - q[5]) > STEP_WIDTH_LIMIT * h1:
-            self._fall(f"pelvis {abs(q[3] - q[5]):.2f} m beside the stance foot "
-                       f"(limit {STEP_WIDTH_LIMIT:g} h1 = {STEP_WIDTH_LIMIT * h1:.2f} m)")
-            return False
-        reach = q[0:2] - q[2:4]
-        if abs(reach[0]) > STEP_LENGTH_LIMIT * h1 or abs(reach[1]) > STEP_LENGTH_LIMIT * h1:
-            self._fall(f"swing foot {np.hypot(*reach):.2f} m from the hip, out of the leg's "
-                       f"reach (limit {STEP_LENGTH_LIMIT:g} h1 = {STEP_LENGTH_LIMIT * h1:.2f} m)")
+        reason = fall_reason(self.q, self.model.body.h1)
+        if reason is not None:
+            self._fall(reason)
             return False
         return True
 
