@@ -25,12 +25,13 @@ both clear of the stance foot, however near the landing, and a timed uncrossing 
 next swing go around the stance foot the way it is clear of it.  Measured on the default
 walk (70 kg, 1.7 m, 1 m/s, 1.7 steps/s; 0.2 s pushes toward the stance foot, the impulse
 up to which every push on a 1 N s grid is caught): at the stride start 26 -> 46 N s, at
-60 % 49 -> 67 (the 3LP's own bound with crossovers: 48 and 76), at 30 % 30 -> 26 (27 and
-39 N s fall now, 20-43 caught otherwise: after a crossed landing the long uncrossing swing
-left the foot out of the leg's reach between samples); the acceptance's 30 % of the
-weight for 0.2 s (41 N s) is caught at 0 and 30 % of the stride, 2 % either side too,
-and all 36 acceptance pushes are (2 fell and 2 more were not robust without).  The
-plans try them where the swing hip bends (``threelp.swing_knot``).
+60 % 49 -> 67 (the 3LP's own bound with crossovers: 48 and 76), at 30 % 30 -> 38 (26
+until plans that would fall between samples gave way, ``threelp.plan_choice``: after a
+crossed landing a long uncrossing swing left the foot out of the leg's reach between
+them); the acceptance's 30 % of the weight for 0.2 s (41 N s) is caught at 0 and 30 % of
+the stride, 2 % either side too, and all 36 acceptance pushes are (2 fell and 2 more were
+not robust without).  The plans try them where the swing hip bends
+(``threelp.swing_knot``).
 """
 
 from __future__ import annotations
