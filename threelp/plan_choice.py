@@ -102,9 +102,7 @@ class PlanChoice:
         and looked at ``DENSE`` times, stays inside the walker's fall limits
         (``StepLimits.within_fall_limits``): its rows hold at ``SAMPLES`` points only."""
         taus = c.taus[i:i + 1]
-        y0 = np.concatenate([Q, self.R, [1.0]])
-        if force is not None:
-            y0[20:22] += force
+        y0 = self._start(Q, force)
         u = c.u0[i] + c.Uz[i] @ c.z[i]
         if c.knots is None:
             Phi = self.maps(t, taus, DENSE)[0]

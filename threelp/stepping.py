@@ -137,7 +137,7 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
             taus = np.unique(np.concatenate([grid, extra]))
         # capture stepping: the swing hip may bend once, turning too (with the timed
         # crossovers of threelp.crossovers: measured over the 72 pushed turns at 0.98 / 1 /
-        # 1.02 x their force, 1 falls at its force against 7 without the knot, 11 are not
+        # 1.02 x their force, 1 falls at its force against 7 without the knot, 10 are not
         # robust against 21; before the timed crossovers the knot while turning left more
         # swings across the stance foot)
         knot = search and not late
@@ -165,6 +165,14 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
         return self._select(c, tau, cross, current, side_step,
                             lambda i: self._walks_clear(c, i, t, Q, force))
 
+    def _start(self, Q: np.ndarray, force: np.ndarray | None) -> np.ndarray:
+        """``y0`` (26) the flows map: the state ``Q``, the gait's inputs and the push
+        ``force`` [N] estimated to last until the landing."""
+        y0 = np.concatenate([Q, self.R, [1.0]])
+        if force is not None:
+            y0[20:22] += force
+        return y0
+
     def _candidates(self, taus: np.ndarray, codes: list[float] | None, across: bool,
                     maps: tuple[np.ndarray, np.ndarray | None, np.ndarray | None],
                     Q: np.ndarray, t: float, s0: float, late: bool, search: bool, knot: bool,
@@ -189,9 +197,7 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
             if t_cross.any():
                 guards = crossovers.guards(s0 + sample_elapsed(s0, taus, SAMPLES), t_cross,
                                            across)
-        y0 = np.concatenate([Q, self.R, [1.0]])
-        if force is not None:
-            y0[20:22] += force  # a push estimated to last until the landing
+        y0 = self._start(Q, force)
         q0 = Phi @ y0  # (n, k, 12)
         Qu = Phi[:, :, :, 12:20]  # (n, k, 12, 8)
         if knot:  # and the knot's ramp W: u = [dR[:8], W]

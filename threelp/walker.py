@@ -246,6 +246,7 @@ class Walker(WalkerViews, WalkerSteering, WalkerFalls, WalkerPushes, WalkerStrid
         ``dt``)."""
         self._disturbed = False
         F = self._observe()
+        self._next_tick()  # the control clock runs on while a push acts or is seen
         if F is not None:
             self._yield_turn(F)
             F = F * np.array([1.0, self.d])  # into the right-stance frame

@@ -81,7 +81,6 @@ class WalkerPushes:
         self._observing = self._force_seen is not None
         self._q_pred = self.q.copy()
         self._Sw = np.zeros((12, 2))
-        self._next_tick()
         return F
 
     def _notice(self: Walker) -> None:
