@@ -39,14 +39,17 @@ Continuous time projection, eq. (18), at stride time ``t`` (``TimeProjection.pla
    DLQR input weights ask, with the CoP in the foot and the limits along the rest of
    the stride as soft constraints (``threelp.stepping``);
 3. when a limit is in the way of that plan (by more than ``LIMIT_TOLERANCE``, about a
-   centimetre), the landing time moves too: capture stepping over candidate single
+   centimetre), or the swing starts across the stance foot (after a crossed landing: it
+   uncrosses timed, ``threelp.crossovers``), the landing time moves too: capture
+   stepping over candidate single
    supports in ``[max(0.2 s, 0.5 t_ss), 1.5 t_ss]``, the swing foot landing where the
    pendulum's capture point will be less its nominal offset, inside the pendulum's
    capture region (``threelp.capturability``), and the same limits.
 
 The walker feeds the planner the push its disturbance observer infers from the motion
 (the difference between the measured state and the unpushed prediction since the last
-update, exact for the linear model), assumed to go on until the landing.  Without
+update, exact for the linear model), expected to go on for a while of unknown length
+(``threelp.stepping.PUSH_MEAN``).  Without
 disturbance since the stride start both steps are exact and give the discrete DLQR
 correction; a stride that starts next to the orbit (``|E|_P <= NEAR``) takes it directly,
 so undisturbed walking is exactly the DLQR walk of the gait.
@@ -352,7 +355,7 @@ class TimeProjection(CopBox):
         # time projection at the planned landing, unless a limit is in the way
         plan, _, pen = self.planner.plan(Q, t, tau, held, target, dU_tp, False, force, turn,
                                          side_step=side_step)
-        if not (search and pen > LIMIT_TOLERANCE):
+        if not (search and (pen > LIMIT_TOLERANCE or self.planner.starts_across(Q))):
             return plan
         # pushed, or a limit in the way: capture stepping with the landing time free
         return self.planner.plan(Q, t, tau, held, target, dU_tp, True, force, turn,

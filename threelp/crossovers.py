@@ -28,9 +28,10 @@ up to which every push on a 1 N s grid is caught): at the stride start 26 -> 46 
 60 % 49 -> 67 (the 3LP's own bound with crossovers: 48 and 76), at 30 % 30 -> 38 (26
 until plans that would fall between samples gave way, ``threelp.plan_choice``: after a
 crossed landing a long uncrossing swing left the foot out of the leg's reach between
-them); the acceptance's 30 % of the weight for 0.2 s (41 N s) is caught at 0 and 30 % of
-the stride, 2 % either side too, and all 36 acceptance pushes are (2 fell and 2 more were
-not robust without).  The plans try them where the swing hip bends
+them; 47 with the push the planner expects, ``threelp.expected_push``, at 0 and 60 %
+46 and 73); the acceptance's 30 % of the weight for 0.2 s (41 N s) is caught at 0 and
+30 % of the stride, 2 % either side too, and all 36 acceptance pushes are (2 fell and 2
+more were not robust without).  The plans try them where the swing hip bends
 (``threelp.swing_knot``).
 """
 
@@ -41,7 +42,7 @@ import numpy as np
 from threelp.step_limits import AHEAD, SIDE
 
 __all__ = ["CLEAR", "CROSSOVER_PENALTY", "CROSS_AT", "GUARDED", "OWN", "VARIANTS",
-           "clear_rows", "guards", "share", "variants", "wanted"]
+           "clear_rows", "guards", "share", "starts_across", "variants", "wanted"]
 
 VARIANTS = (1.0, -1.0)  # crossovers tried: a foot length clear along the walk, against it
 CROSSOVER_PENALTY = 1e3  # a crossover only when the free landing's penalty is above this
@@ -58,15 +59,31 @@ def share(crossing: np.ndarray) -> np.ndarray:
     return np.where(a > 1.0, a - 1.0, 0.0)
 
 
-def variants(walk: float, Q: np.ndarray) -> tuple[list[float], bool]:
+def starts_across(Q: np.ndarray, beyond: float = 0.0) -> bool:
+    """Whether the swing foot of the state ``Q`` (12, right-stance frame) is across the
+    stance foot by more than ``beyond`` [m] (after a crossed landing; ``beyond`` clears a
+    gait whose own feet come near it, ``StepLimits.own_across``): its swing must uncross,
+    timed (``variants``)."""
+    return float(SIDE @ Q) > beyond
+
+
+def variants(walk: float, Q: np.ndarray, beyond: float = 0.0) -> tuple[list[float], bool]:
     """The crossover codes to try from the state ``Q`` (12, right-stance frame) of a walk
     whose steps go the way ``walk`` (+1 / -1) along x: the free landing, the crossovers
     clear ahead and behind (``VARIANTS``) and the timed ones (``CROSS_AT``) the way
     along the walk, or, for a swing that starts across the stance foot, the way it is
-    clear of it now; and whether it starts across."""
-    across = float(SIDE @ Q) > 0.0
-    way = (float(np.sign(AHEAD @ Q)) or walk) if across else walk
-    return [0.0] + [walk * v for v in VARIANTS] + [way * (1.0 + c) for c in CROSS_AT], across
+    clear of it now, only the timed ones (``starts_across`` by more than ``beyond`` [m]);
+    and whether it starts across.
+
+    A swing that starts across uncrosses only timed: with the rows by distance a quick
+    uncrossing swing passed the stance foot between two samples (measured, default walk,
+    10 % of the weight for 0.5 s toward the stance foot at 30 % of the stride: 57-66 mm
+    beside it after a crossed landing, the feet colliding)."""
+    across = starts_across(Q, beyond)
+    if across and CROSS_AT:
+        way = float(np.sign(AHEAD @ Q)) or walk
+        return [way * (1.0 + c) for c in CROSS_AT], across
+    return [0.0] + [walk * v for v in VARIANTS] + [walk * (1.0 + c) for c in CROSS_AT], across
 
 
 def wanted(J: np.ndarray, pen: np.ndarray, fall: np.ndarray, soft: float = 1.0) -> bool:

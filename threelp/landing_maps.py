@@ -78,6 +78,22 @@ class LandingMaps:
         Pw[i, j] = knot_columns(A, knots[i], taus[i])
         return Phi, Pw
 
+    def force_tail(self, t: float, taus: np.ndarray, samples: int, t_off: float
+                   ) -> np.ndarray:
+        """``D`` (n, k, 12, 2): at each of the samples of ``maps(t, taus, samples)``, the
+        response to a unit push force acting from stride time ``t_off`` [s] on (zero at the
+        samples before it): a force that stops at ``t_off`` moves the samples by
+        ``(Phi[..., 20:22] - D) F`` (superposition: the flows are linear in the force)."""
+        s0 = max(t - self.t_ds, 0.0)
+        s_off = max(t_off - self.t_ds, 0.0)  # single-support time the force stops
+        el = s0 + sample_elapsed(s0, taus, samples)  # (n, k) single-support time
+        D = np.zeros((*el.shape, 12, 2))
+        after = el > s_off + 1e-12
+        if after.any():
+            i, j = np.nonzero(after)
+            D[i, j] = self._from(t_off, el[i, j] - s_off, taus[i])[:, :, 20:22]
+        return D
+
     def segment(self, a: float, b: float, tau: float) -> np.ndarray:
         """``Phi`` (12, 26) of a stride from stride time ``a`` to ``b`` [s] (``0 <= a <= b
         <= t_ds + tau``) when its single support lasts ``tau`` [s]."""

@@ -7,11 +7,14 @@ constraint samples only, and between them a quick swing moves several centimetre
 winner of a capture plan is walked again at ``DENSE`` points and checked against the
 walker's fall limits (``StepLimits.within_fall_limits``), and where it would fall between
 samples the next is taken, ``VERIFY`` at most (none passing: the best).  Measured on the
-default walk (0.2 s pushes toward the stance foot at 30 % of the stride, 1 N s grid):
-a 27 N s push fell with the swing foot out of the leg's reach between samples after a
-crossed landing (a long uncrossing swing), and every push up to 38 N s is caught with
-the check against up to 26 without; the 36 acceptance pushes are caught as before, of
-the 72 pushed turns 10 are not robust against 11 (1 fall at its force as before).
+default walk (0.2 s pushes toward the stance foot at 30 % of the stride, 1 N s grid),
+with the push planned to last until the landing: a 27 N s push fell with the swing foot
+out of the leg's reach between samples after a crossed landing (a long uncrossing
+swing), and every push up to 38 N s was caught with the check against up to 26 without.
+With the push the planner expects (``threelp.expected_push``) the check still decides
+4 of the 787 pushes of the scan (12 cells, 2 N s grid up to the 3LP's bound): 2 caught
+only with it (forward at 30 %, 152 N s: the swing foot out of reach between samples),
+2 only without; the 36 acceptance pushes and the 72 pushed turns come out the same.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from threelp.expected_push import expected_states
 from threelp.swing_knot import Knot, Plan
 
 if TYPE_CHECKING:
@@ -105,9 +109,9 @@ class PlanChoice:
         y0 = self._start(Q, force)
         u = c.u0[i] + c.Uz[i] @ c.z[i]
         if c.knots is None:
-            Phi = self.maps(t, taus, DENSE)[0]
-            q = Phi @ y0 + Phi[:, :, 12:20] @ u[:8]
+            Phi, bend = self.maps(t, taus, DENSE), 0.0
         else:
             Phi, Pw = self.knot_maps(t, taus, DENSE, c.knots[i:i + 1])
-            q = Phi[0] @ y0 + Phi[0][:, :, 12:20] @ u[:8] + Pw[0] @ u[8:10]
-        return self.within_fall_limits(q)
+            bend = Pw[0] @ u[8:10]
+        q = expected_states(self, Phi, y0, t, taus, force)[0] + Phi[0, :, :, 12:20] @ u[:8]
+        return self.within_fall_limits(q + bend)

@@ -34,7 +34,7 @@ default walk (0.2 s pushes toward the stance foot at 0 / 30 / 60 % of the stride
 34 / 40 N s with side-steps only (35 at 30 % with three strides), 48 / 77 / 76 with
 crossovers: the acceptance's 41 N s push at 0 and 30 % needs a crossover (or a landing in
 line with the stance foot, a foot length ahead or behind), which the walker takes timed
-within the swing (``threelp.crossovers``; every push up to 46 / 38 / 67 N s caught, the
+within the swing (``threelp.crossovers``; every push up to 46 / 47 / 73 N s caught, the
 41 N s push at both onsets; with side-steps and crossovers by distance only 26 / 30 / 49).
 
 The push acts on the pelvis in the world frame (mirrored into each stride's right-stance

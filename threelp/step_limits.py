@@ -149,6 +149,9 @@ class StepLimits:
         if near.any():  # the gait's own feet may pass closer than a foot width
             self.w_min = min(self.w_min, float((-(Q @ SIDE))[near].min()) - NOMINAL_MARGIN)
         self.cross = max(self.cross, float(Q[-1] @ SIDE) + NOMINAL_MARGIN)
+        # a swing that starts farther across the stance foot than the gait's own
+        # uncrosses timed (threelp.crossovers.starts_across)
+        self.own_across = max(0.0, float((Q @ SIDE).max())) + NOMINAL_MARGIN
 
     def within_fall_limits(self, q: np.ndarray) -> bool:
         """Whether the states ``q`` (k, 12) keep inside the limits beyond which the walker

@@ -26,6 +26,8 @@ stance foot), one of two objectives:
 
 plus ``rho sum w_i max(0, g_i)^2`` over the soft constraints ``g <= 0`` sampled along the
 rest of the stride (``SAMPLES``; the rows, bounds and weights: ``threelp.step_limits``).
+A push seen now is expected to go on for a while of unknown length: the states are the
+maps' with the expected force (``threelp.expected_push``).
 
 The sagittal position of the landing decides whether the feet may cross (a foot length
 clear of the stance foot), which the convex QP cannot choose by itself; so capture
@@ -64,6 +66,7 @@ import numpy as np
 
 from threelp import crossovers
 from threelp.capturability import MIN_SWING, TIMING_RANGE, timing_window
+from threelp.expected_push import expected_states
 from threelp.landing_maps import LandingMaps, sample_elapsed
 from threelp.least_squares import solve_or_lstsq
 from threelp.plan_choice import Candidates, PlanChoice
@@ -137,8 +140,9 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
             taus = np.unique(np.concatenate([grid, extra]))
         # capture stepping: the swing hip may bend once, turning too (with the timed
         # crossovers of threelp.crossovers: measured over the 72 pushed turns at 0.98 / 1 /
-        # 1.02 x their force, 1 falls at its force against 7 without the knot, 10 are not
-        # robust against 21; before the timed crossovers the knot while turning left more
+        # 1.02 x their force, with the push planned to last until the landing: 1 falls at
+        # its force against 7 without the knot, 10 are not robust against 21 (8 with the
+        # expected push); before the timed crossovers the knot while turning left more
         # swings across the stance foot)
         knot = search and not late
         if knot:
@@ -154,20 +158,28 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
             return self._select(self._candidates(taus, None, False, *args), tau, cross,
                                 current, side_step)
         # each landing time also as the crossovers clear of the foot, solved only where
-        # the free landing meets a limit (the only case a crossover is taken in)
+        # the free landing meets a limit (the only case a crossover is taken in); a swing
+        # that starts across the stance foot uncrosses timed (crossovers.variants)
         walk = float(np.sign(self.end @ AHEAD)) or 1.0
-        codes, across = crossovers.variants(walk, Q)
-        c = self._candidates(taus, codes[:1], across, *args)
-        if crossovers.wanted(c.J, c.pen, c.fall, SIDE_STEP_SOFT if side_step else 1.0):
+        codes, across = crossovers.variants(walk, Q, self.own_across)
+        c = self._candidates(taus, codes if across else codes[:1], across, *args)
+        if not across and crossovers.wanted(c.J, c.pen, c.fall,
+                                            SIDE_STEP_SOFT if side_step else 1.0):
             c = Candidates(*(None if a is None else np.concatenate([a, b])
                               for a, b in zip(c, self._candidates(taus, codes[1:], across,
                                                                   *args), strict=True)))
         return self._select(c, tau, cross, current, side_step,
                             lambda i: self._walks_clear(c, i, t, Q, force))
 
+    def starts_across(self, Q: np.ndarray) -> bool:
+        """Whether the swing of the state ``Q`` (12, right-stance frame) starts across the
+        stance foot, farther than the gait's own (``crossovers.starts_across``): capture
+        stepping plans its uncrossing (timed) whether or not a limit is in the way."""
+        return crossovers.starts_across(Q, self.own_across)
+
     def _start(self, Q: np.ndarray, force: np.ndarray | None) -> np.ndarray:
         """``y0`` (26) the flows map: the state ``Q``, the gait's inputs and the push
-        ``force`` [N] estimated to last until the landing."""
+        ``force`` [N] seen now (as if to the landing: ``expected_push`` ends it)."""
         y0 = np.concatenate([Q, self.R, [1.0]])
         if force is not None:
             y0[20:22] += force
@@ -198,7 +210,7 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
                 guards = crossovers.guards(s0 + sample_elapsed(s0, taus, SAMPLES), t_cross,
                                            across)
         y0 = self._start(Q, force)
-        q0 = Phi @ y0  # (n, k, 12)
+        q0 = expected_states(self, Phi, y0, t, taus, force)  # (n, k, 12)
         Qu = Phi[:, :, :, 12:20]  # (n, k, 12, 8)
         if knot:  # and the knot's ramp W: u = [dR[:8], W]
             Qu = np.concatenate([Qu, Pw], axis=3)

@@ -10,9 +10,11 @@ could turn (commit 5075c38, generated with ``python tests/threelp/straight_walk.
 on that commit); the turning walker reproduced it bit for bit.  The push-recovery planner
 of issue 14 (the load transfer, the crossover variants, the swing hip's knot) changed how
 the pushes are caught, and so did the timed crossovers and the control clock (a push acts
-exactly over its window, re-plans on a clock of their own): ``data/straight_walk_pushes4.npy``
-pins the record since (made after the control clock); the undisturbed walk before the
-first push still equals the 5075c38 record bit for bit (``test_turning.py`` checks both).
+exactly over its window, re-plans on a clock of their own) and the push the planner
+expects (its duration unknown, ``threelp.stepping.PUSH_MEAN``):
+``data/straight_walk_pushes5.npy`` pins the record since (made with the expected push);
+the undisturbed walk before the first push still equals the 5075c38 record bit for bit
+(``test_turning.py`` checks both).
 """
 
 from __future__ import annotations

@@ -35,9 +35,12 @@ def test_codes_and_variants() -> None:
     codes, across = crossovers.variants(1.0, Q)
     assert codes[:3] == [0.0, 1.0, -1.0]
     assert not across and codes[3:] == [1.0 + c for c in crossovers.CROSS_AT]
+    assert not crossovers.starts_across(Q)
     Q[1] = -0.2  # across the stance foot (after a crossed landing), behind it
     codes, across = crossovers.variants(1.0, Q)
-    assert across and codes[3:] == [-(1.0 + c) for c in crossovers.CROSS_AT]
+    # it uncrosses timed only, the way it is clear of the stance foot (behind)
+    assert across and crossovers.starts_across(Q)
+    assert codes == [-(1.0 + c) for c in crossovers.CROSS_AT]
 
 
 def test_a_crossover_is_wanted_only_where_the_free_landing_meets_a_limit() -> None:
@@ -83,13 +86,13 @@ def test_a_push_toward_the_stance_foot_is_caught_with_a_crossover(
 
 def test_a_plan_that_would_fall_between_samples_gives_way(monkeypatch: pytest.MonkeyPatch
                                                           ) -> None:
-    """Pushed toward the stance foot at 30 % of the stride with 27 N s (0.2 s), the best
-    plan after the crossed landing is a long uncrossing swing that leaves the swing foot
-    out of the leg's reach between the planner's samples; walked again densely it is
-    refused for the next (``threelp.plan_choice``), and the push is caught."""
+    """Pushed forward at 30 % of the stride with 152 N s (0.2 s), a plan of the recovery
+    leaves the swing foot out of the leg's reach between the planner's samples; walked
+    again densely it is refused for the next (``threelp.plan_choice``), and the push is
+    caught."""
     from threelp import plan_choice
 
-    assert push_trial("right", 0.3, 27.0 / 0.2, 0.2)[0] is None
+    assert push_trial("forward", 0.3, 152.0 / 0.2, 0.2)[0] is None
     monkeypatch.setattr(plan_choice, "VERIFY", 0)
-    fall = push_trial("right", 0.3, 27.0 / 0.2, 0.2)[0]
+    fall = push_trial("forward", 0.3, 152.0 / 0.2, 0.2)[0]
     assert fall is not None and "reach" in str(fall)

@@ -52,6 +52,43 @@ def test_a_single_support_of_another_length_matches_integration() -> None:
         assert np.allclose(Phi[j] @ y, sol.sol(frac * tau), atol=1e-9)
 
 
+@pytest.mark.parametrize("t_off", [0.8, 1.3])  # x t_ds: in double / single support
+def test_a_push_that_ends_before_the_landing_matches_integration(t_off: float) -> None:
+    """Oracle: the planner's states with a push that stops at ``t_off`` (``force_tail``
+    subtracted from the maps) against a numerical integration of the model's double- and
+    single-support equations with the force switched off there."""
+    gait, ctrl = DEFAULT.solved()
+    planner = ctrl.planner
+    tau, t0, t_off = 0.43, 0.5 * gait.t_ds, t_off * gait.t_ds
+    force = np.array([90.0, -140.0])  # [N]
+    eqs = {ph: gait.model.equations(ph, gait.t_ds, tau) for ph in ("ds", "ss")}
+
+    def rhs(ph: str, offset: float):
+        def f(s: float, y: np.ndarray) -> np.ndarray:
+            R = gait.R.copy()
+            if s + offset < t_off:
+                R[8:10] += force
+            return np.concatenate([y[6:], eqs[ph].at(s) @ np.concatenate([y[:6], R, [1.0]])])
+        return f
+
+    Q0 = gait.state(t0)
+    Q0[[2, 3, 8, 9]] += [0.01, -0.02, 0.05, 0.1]  # the pelvis off the orbit
+    tol = {"rtol": 1e-12, "atol": 1e-12}
+    ds = solve_ivp(rhs("ds", 0.0), (t0, gait.t_ds), Q0, first_step=1e-4, max_step=0.01,
+                   **tol)
+    ss = solve_ivp(rhs("ss", gait.t_ds), (0.0, tau), ds.y[:, -1], dense_output=True,
+                   max_step=0.01, **tol)
+    taus = np.array([tau])
+    Phi = planner.maps(t0, taus, 4)
+    y0 = np.concatenate([Q0, gait.R, [1.0]])
+    y0[20:22] += force
+    q = Phi[0] @ y0 - planner.force_tail(t0, taus, 4, t_off)[0] @ force
+    for j, frac in enumerate((0.25, 0.5, 0.75, 1.0)):
+        assert np.allclose(q[j], ss.sol(frac * tau), atol=1e-9)
+    # and the push does move the states: not the same as a push to the landing
+    assert np.abs((Phi[0] @ y0)[-1] - q[-1]).max() > 1e-3
+
+
 def test_undisturbed_walking_is_the_gait_orbit() -> None:
     """No push: every stride lasts the gait's time and the state is the closed-form orbit
     (mirrored on left strides) to 1e-12."""

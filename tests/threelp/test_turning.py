@@ -63,11 +63,11 @@ def test_turn_map_rotates_about_the_stance_foot() -> None:
 
 def test_straight_walking_is_unchanged_bit_for_bit() -> None:
     """The record of a pushed, changed straight walk (``straight_walk.py``): pinned since the
-    control clock, and up to its first push the record made before the walker could
+    expected push, and up to its first push the record made before the walker could
     turn."""
     walk = runpy.run_path(str(HERE / "straight_walk.py"))
     record, first_push = walk["record"], walk["FIRST_PUSH"]
-    assert np.array_equal(record(), np.load(HERE / "data" / "straight_walk_pushes4.npy"))
+    assert np.array_equal(record(), np.load(HERE / "data" / "straight_walk_pushes5.npy"))
     # the undisturbed walk is the one of the code before turning existed, bit for bit
     before = np.load(HERE / "data" / "straight_walk_5075c38.npy")
     undisturbed = record(first_push)

@@ -11,12 +11,14 @@ A push against the turn makes the landing being walked turn less (``threelp.stee
 a frame that yaws away from the push would turn the walk's own momentum toward it.
 
 Known shortfall (strict xfails, each measured): at its force 1 of the 72 pushes falls,
-30 % of the weight for 0.2 s away from the stance foot (the straight walk catches it);
-of the 71 caught, 5 pass the swing foot closer than a foot width beside the stance foot
-(``PASSES``: one through it by 5 mm), and 4 more do not hold 2 % either side of their
-force (``ROBUST``).  The swing hip bends while turning too, with the timed crossovers
-(``threelp.crossovers``); without them 7 fell at their force and 21 were not robust
-(the pushes acting exactly over their windows; ``threelp.walker_pushes``).
+30 % of the weight for 0.2 s toward the stance foot at 30 % of the stride while turning
+left (the straight walk catches it); of the 71 caught, 1 passes the swing foot closer
+than a foot width beside the stance foot (``PASSES``), and 6 more do not hold 2 % either
+side of their force (``ROBUST``).  The swing hip bends while turning too, with the timed
+crossovers (``threelp.crossovers``); without them 7 fell at their force and 21 were not
+robust (the pushes acting exactly over their windows; ``threelp.walker_pushes``).  With
+the push the planner expects (``threelp.stepping.PUSH_MEAN``) 8 are known against 10
+when it planned every push to last until the landing.
 """
 
 from __future__ import annotations
@@ -32,26 +34,24 @@ from threelp.walker import GaitParameters, Walker
 
 RATE = 0.5  # [rad/s]
 FALLS = {  # (rate sign, push, direction, onset): how it falls (measured)
-    (1, "30% x 0.2 s", "left", 0.3): "a step 0.62 m wide, beyond the width limit, 4 strides "
-    "on (caught at 0.98 and 1.02 x)",
+    (1, "30% x 0.2 s", "right", 0.3): "a step crossed 20 cm over the stance foot 5 strides "
+    "on (0.98 / 1.02 x: the pelvis / the swing foot out of reach)",
 }
 PASSES = {  # caught, but the swing foot passes closer than a foot width (measured at 60 Hz)
-    (1, "30% x 0.2 s", "right", 0.3): "the swing 5 mm through the stance foot",
-    (1, "10% x 0.5 s", "right", 0.0): "brushes the stance foot, 69 mm beside it",
-    (-1, "15% x 0.5 s", "forward", 0.3): "brushes the stance foot, 76 mm beside it",
-    (-1, "15% x 0.5 s", "forward", 0.6): "brushes the stance foot, 48 mm beside it (46-51 mm "
-    "at 0.98-1.02 x)",
-    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 67 mm beside it (64-78 "
+    (-1, "30% x 0.2 s", "backward", 0.0): "brushes the stance foot, 88 mm beside it (82-90 "
     "mm at 0.98-1.02 x)",
 }
 ROBUST = {  # caught at the push's force, but not 2 % either side (``test_recovery.SCALES``)
-    (1, "15% x 0.5 s", "right", 0.3): "falls at 0.98 x (the swing foot out of reach), at "
-    "1.02 x brushes the stance foot 94 mm beside it",
-    (1, "30% x 0.2 s", "left", 0.0): "at 1.02 x the swing passes 66 mm beside the stance foot",
-    (1, "30% x 0.2 s", "right", 0.6): "the swing passes 39 / 88 mm beside the stance foot at "
-    "0.98 / 1.02 x",
-    (-1, "30% x 0.2 s", "left", 0.0): "falls at 0.98 and 1.02 x (the pelvis beside the stance "
-    "foot, 4 strides on)",
+    (1, "15% x 0.5 s", "right", 0.0): "at 0.98 x the swing passes 23 mm through the stance "
+    "foot",
+    (1, "30% x 0.2 s", "right", 0.6): "falls at 0.98 x (the swing foot out of reach)",
+    (-1, "15% x 0.5 s", "forward", 0.3): "falls at 0.98 x (the swing foot out of reach)",
+    (-1, "15% x 0.5 s", "forward", 0.6): "at 1.02 x the swing passes 43 mm beside the stance "
+    "foot",
+    (-1, "15% x 0.5 s", "right", 0.3): "falls at 0.98 x (a landing 6 cm across the stance "
+    "foot where they overlap)",
+    (-1, "15% x 0.5 s", "right", 0.6): "falls at 0.98 x (a landing 9 cm beside the stance "
+    "foot where they overlap)",
 }
 KNOWN_TURNING = FALLS | PASSES | ROBUST
 CASES = [pytest.param(sign, name, d, o, marks=pytest.mark.xfail(

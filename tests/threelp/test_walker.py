@@ -350,15 +350,15 @@ def test_hip_only_control_falls_where_ankle_control_recovers() -> None:
     """Why the ankle (CoP) inputs: with the paper's hip-only design the walker falls on
     pushes lasting a stride that it catches with them, even with its steps adapted, its
     swing hip bent and its crossovers timed (measured: 4 of these 4 with the hip only,
-    none with the CoP inputs; the smallest such push that topples the hip-only design
-    forward at the stride start is 190 N against 280 N, sideways at 2/3 of the stride 90
-    against 170 N)."""
+    none with the CoP inputs; on a 10 N grid the smallest such push that topples the
+    hip-only design forward at the stride start is 210 N against 300 N, toward the stance
+    foot at the stride start 110 against 120 N)."""
     from threelp.control import TimeProjection
 
     falls = {True: 0, False: 0}
     for ankle in (True, False):
-        for F, timing in (((220, 0), 0.0), ((0, 150), 1 / 3), ((0, 110), 2 / 3),
-                          ((0, -120), 0.0)):
+        for F, timing in (((220, 0), 0.0), ((0, 150), 1 / 3), ((0, 90), 2 / 3),
+                          ((0, -110), 0.0)):
             gait = DEFAULT.gait()
             w = Walker(gait.model, gait,
                        controller=TimeProjection.design(gait, 0.0, ankle=ankle))
