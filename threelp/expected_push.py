@@ -53,7 +53,6 @@ def expected_states(maps: LandingMaps, Phi: np.ndarray, y0: np.ndarray, t: float
     ``maps.force_tail``."""
     q = Phi @ y0
     if force is not None:
-        k = Phi.shape[1]
-        for d in PUSH_DURATIONS:
-            q -= (maps.force_tail(t, taus, k, t + d) @ force) / PUSH_QUANTILES
+        D = maps.force_tail(t, taus, Phi.shape[1], tuple(t + d for d in PUSH_DURATIONS))
+        q -= (D @ force).sum(axis=0) / PUSH_QUANTILES
     return q

@@ -43,6 +43,8 @@ class LandingMaps:
         nb = unit.M.shape[0]
         self.M = unit.M.reshape(nb, 312)
         self.N = unit.N.reshape(nb, 312)
+        # the push force's columns (time-invariant: their N part is zero)
+        self.M_force = unit.M.reshape(nb, 12, 26)[:, :, 20:22].reshape(nb, 24)
         self.ds = ds
 
     def maps(self, t: float, taus: np.ndarray, samples: int) -> np.ndarray:
@@ -78,20 +80,34 @@ class LandingMaps:
         Pw[i, j] = knot_columns(A, knots[i], taus[i])
         return Phi, Pw
 
-    def force_tail(self, t: float, taus: np.ndarray, samples: int, t_off: float
-                   ) -> np.ndarray:
-        """``D`` (n, k, 12, 2): at each of the samples of ``maps(t, taus, samples)``, the
-        response to a unit push force acting from stride time ``t_off`` [s] on (zero at the
-        samples before it): a force that stops at ``t_off`` moves the samples by
-        ``(Phi[..., 20:22] - D) F`` (superposition: the flows are linear in the force)."""
+    def force_tail(self, t: float, taus: np.ndarray, samples: int,
+                   t_offs: tuple[float, ...]) -> np.ndarray:
+        """``D`` (m, n, k, 12, 2): at each of the samples of ``maps(t, taus, samples)``, the
+        response to a unit push force acting from stride time ``t_offs[i]`` [s] on (zero at
+        the samples before it): a force that stops at ``t_off`` moves the samples by
+        ``(Phi[..., 20:22] - D) F`` (superposition: the flows are linear in the force).
+        In single support the response depends on the time since ``t_off`` only (the
+        force's columns of the unit flow do not depend on the phase time), so every tail
+        that starts there is one batch of basis evaluations of those columns."""
         s0 = max(t - self.t_ds, 0.0)
-        s_off = max(t_off - self.t_ds, 0.0)  # single-support time the force stops
         el = s0 + sample_elapsed(s0, taus, samples)  # (n, k) single-support time
-        D = np.zeros((*el.shape, 12, 2))
-        after = el > s_off + 1e-12
-        if after.any():
-            i, j = np.nonzero(after)
-            D[i, j] = self._from(t_off, el[i, j] - s_off, taus[i])[:, :, 20:22]
+        D = np.zeros((len(t_offs), *el.shape, 12, 2))
+        late = [(i, t_off - self.t_ds) for i, t_off in enumerate(t_offs)
+                if self.ds is None or t_off >= self.t_ds]
+        for i, t_off in enumerate(t_offs):  # a tail from within the double support
+            if not (self.ds is None or t_off >= self.t_ds):
+                a, b = np.nonzero(el > 1e-12)
+                D[i, a, b] = self._from(t_off, el[a, b], taus[a])[:, :, 20:22]
+        if late:
+            s_off = np.array([s for _, s in late])[:, None, None]
+            after = el[None] > s_off + 1e-12  # (len(late), n, k)
+            if not after.any():
+                return D
+            j, a, b = np.nonzero(after)
+            sig = el[a, b] - s_off[j, 0, 0]
+            f = basis_batch(np.broadcast_to(self.lam, (sig.size, self.lam.size)), sig)
+            F = np.concatenate([f.reshape(sig.size, -1), np.ones((sig.size, 1))], axis=1)
+            D[np.array([i for i, _ in late])[j], a, b] = (F @ self.M_force).reshape(-1, 12, 2)
         return D
 
     def segment(self, a: float, b: float, tau: float) -> np.ndarray:

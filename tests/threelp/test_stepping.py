@@ -82,9 +82,14 @@ def test_a_push_that_ends_before_the_landing_matches_integration(t_off: float) -
     Phi = planner.maps(t0, taus, 4)
     y0 = np.concatenate([Q0, gait.R, [1.0]])
     y0[20:22] += force
-    q = Phi[0] @ y0 - planner.force_tail(t0, taus, 4, t_off)[0] @ force
+    q = Phi[0] @ y0 - planner.force_tail(t0, taus, 4, (t_off,))[0, 0] @ force
     for j, frac in enumerate((0.25, 0.5, 0.75, 1.0)):
         assert np.allclose(q[j], ss.sol(frac * tau), atol=1e-9)
+    # several tails at once (double and single support) are the tails one at a time
+    offs = (0.8 * gait.t_ds, 1.3 * gait.t_ds, t_off)
+    both = planner.force_tail(t0, taus, 4, offs)
+    for i, o in enumerate(offs):
+        assert np.allclose(both[i], planner.force_tail(t0, taus, 4, (o,))[0], atol=1e-14)
     # and the push does move the states: not the same as a push to the landing
     assert np.abs((Phi[0] @ y0)[-1] - q[-1]).max() > 1e-3
 
