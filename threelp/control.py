@@ -49,7 +49,7 @@ Continuous time projection, eq. (18), at stride time ``t`` (``TimeProjection.pla
 The walker feeds the planner the push its disturbance observer infers from the motion
 (the difference between the measured state and the unpushed prediction since the last
 update, exact for the linear model), expected to go on for a while of unknown length
-(``threelp.stepping.PUSH_MEAN``).  Without
+(``threelp.expected_push``).  Without
 disturbance since the stride start both steps are exact and give the discrete DLQR
 correction; a stride that starts next to the orbit (``|E|_P <= NEAR``) takes it directly,
 so undisturbed walking is exactly the DLQR walk of the gait.

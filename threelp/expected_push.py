@@ -4,8 +4,9 @@ The walker's disturbance observer (``threelp.walker_pushes``) tells the planner 
 ``F`` that acts now, never how long it will last.  Planned as lasting until the landing
 (as the walker did before), a short push looks like a long one: a 0.2 s push toward the
 stance foot a third into the stride then leaves no crossover in reach, the walker
-side-steps and falls two strides later (measured: with the push's end known to the
-planner, every push up to 62 N s caught against 38).  Planned as ending at once, a long
+side-steps and falls two strides later (measured: with the planner told when the push
+ends, its impulse spread over the time to the landing, every push up to 62 N s was
+caught against 38).  Planned as ending at once, a long
 push is met too late.  The planner takes the expected force instead: with the remaining
 duration ``D`` memoryless (exponential, mean ``PUSH_MEAN``: the same expectation
 whatever the push has lasted so far),
@@ -20,7 +21,7 @@ so each is the push to the landing less its tail from ``t + d_i`` on
 Measured on the default walk (70 kg, 1.7 m, 1 m/s, 1.7 steps/s), 0.2 s pushes on a
 2 N s grid up to the 3LP's own bound in the 12 cells (4 directions x 0, 30, 60 % of the
 stride): 686 of 787 caught against 671 planned to the landing (toward the stance foot at
-30 %: 30 of 38 against 23; a mean of 0.1 / 0.2 s: 685 / 685); pushes lasting a stride,
+30 %: 30 of 38 against 23; a mean of 0.2 s: 685); pushes lasting a stride,
 the force up to which every push on a 10 N grid is caught, summed over the cells: 2680 N
 against 2470 (toward the stance foot at the stride start 110 N against 120; planned as
 ending 20 ms on: 2420, with 30 N there).

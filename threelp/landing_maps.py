@@ -92,22 +92,20 @@ class LandingMaps:
         s0 = max(t - self.t_ds, 0.0)
         el = s0 + sample_elapsed(s0, taus, samples)  # (n, k) single-support time
         D = np.zeros((len(t_offs), *el.shape, 12, 2))
-        late = [(i, t_off - self.t_ds) for i, t_off in enumerate(t_offs)
-                if self.ds is None or t_off >= self.t_ds]
+        in_ss = [self.ds is None or t_off >= self.t_ds for t_off in t_offs]
         for i, t_off in enumerate(t_offs):  # a tail from within the double support
-            if not (self.ds is None or t_off >= self.t_ds):
+            if not in_ss[i]:
                 a, b = np.nonzero(el > 1e-12)
                 D[i, a, b] = self._from(t_off, el[a, b], taus[a])[:, :, 20:22]
-        if late:
-            s_off = np.array([s for _, s in late])[:, None, None]
-            after = el[None] > s_off + 1e-12  # (len(late), n, k)
-            if not after.any():
-                return D
-            j, a, b = np.nonzero(after)
-            sig = el[a, b] - s_off[j, 0, 0]
-            f = basis_batch(np.broadcast_to(self.lam, (sig.size, self.lam.size)), sig)
-            F = np.concatenate([f.reshape(sig.size, -1), np.ones((sig.size, 1))], axis=1)
-            D[np.array([i for i, _ in late])[j], a, b] = (F @ self.M_force).reshape(-1, 12, 2)
+        rows = np.flatnonzero(in_ss)
+        if rows.size:  # single-support time at which each of these tails starts
+            s_off = np.array([t_offs[i] - self.t_ds for i in rows])[:, None, None]
+            j, a, b = np.nonzero(el[None] > s_off + 1e-12)
+            if j.size:
+                sig = el[a, b] - s_off[j, 0, 0]
+                f = basis_batch(np.broadcast_to(self.lam, (sig.size, self.lam.size)), sig)
+                F = np.concatenate([f.reshape(sig.size, -1), np.ones((sig.size, 1))], axis=1)
+                D[rows[j], a, b] = (F @ self.M_force).reshape(-1, 12, 2)
         return D
 
     def segment(self, a: float, b: float, tau: float) -> np.ndarray:

@@ -216,6 +216,9 @@ class TurnMaps:
         planner = ctrl.planner
         plan, _, pen = planner.plan(Q, t, tau, held, target, dU_tp, False, force, a, landing,
                                     side_step=side_step)
+        # (a swing that starts across the stance foot is not sent to capture stepping here
+        # as in the straight walk, TimeProjection._plan: measured over the 72 pushed
+        # turns, one more passed the stance foot, 19 mm beside it)
         if not (search and pen > LIMIT_TOLERANCE):
             return plan
         return planner.plan(Q, t, tau, held, target, dU_tp, True, force, a, landing,

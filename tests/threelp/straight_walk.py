@@ -11,7 +11,7 @@ on that commit); the turning walker reproduced it bit for bit.  The push-recover
 of issue 14 (the load transfer, the crossover variants, the swing hip's knot) changed how
 the pushes are caught, and so did the timed crossovers and the control clock (a push acts
 exactly over its window, re-plans on a clock of their own) and the push the planner
-expects (its duration unknown, ``threelp.stepping.PUSH_MEAN``):
+expects (its duration unknown, ``threelp.expected_push``):
 ``data/straight_walk_pushes5.npy`` pins the record since (made with the expected push);
 the undisturbed walk before the first push still equals the 5075c38 record bit for bit
 (``test_turning.py`` checks both).

@@ -17,7 +17,7 @@ than a foot width beside the stance foot (``PASSES``), and 6 more do not hold 2 
 side of their force (``ROBUST``).  The swing hip bends while turning too, with the timed
 crossovers (``threelp.crossovers``); without them 7 fell at their force and 21 were not
 robust (the pushes acting exactly over their windows; ``threelp.walker_pushes``).  With
-the push the planner expects (``threelp.stepping.PUSH_MEAN``) 8 are known against 10
+the push the planner expects (``threelp.expected_push``) 8 are known against 10
 when it planned every push to last until the landing.
 """
 
