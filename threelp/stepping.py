@@ -150,6 +150,8 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
             maps = (*self.knot_maps(t, taus, SAMPLES, knots), knots)
         else:
             maps = (self.maps(t, taus, SAMPLES), None, None)
+        # the states without correction, once per landing time (every variant shares them)
+        maps = (*maps, expected_states(self, maps[0], self._start(Q, force), t, taus, force))
         rows = self._landing_rows(turn, landing)
         # side-stepping, the free landing stays on its own side (held crossovers cross)
         own = bool(side_step) and (knot or cross == 0.0)
@@ -186,7 +188,8 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
         return y0
 
     def _candidates(self, taus: np.ndarray, codes: list[float] | None, across: bool,
-                    maps: tuple[np.ndarray, np.ndarray | None, np.ndarray | None],
+                    maps: tuple[np.ndarray, np.ndarray | None, np.ndarray | None,
+                                np.ndarray],
                     Q: np.ndarray, t: float, s0: float, late: bool, search: bool, knot: bool,
                     current: np.ndarray, target: np.ndarray, anchor: np.ndarray,
                     force: np.ndarray | None,
@@ -194,13 +197,15 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
                     own_side: bool = False) -> Candidates:
         """Every landing time ``taus`` as each crossover code of ``codes`` (``None``: none;
         ``threelp.crossovers``, the swing starting ``across`` the stance foot or not),
-        solved from the landing ``maps`` ``(Phi, Pw, knots)`` (``knot_maps`` or ``maps``);
+        solved from the landing ``maps`` ``(Phi, Pw, knots, q0)`` (``knot_maps`` or
+        ``maps``, and the states they take the start to with the expected push, ``q0``);
         ``own_side``: the free landing on its own side of the stance foot."""
-        Phi, Pw, knots = maps
+        Phi, Pw, knots, q0 = maps  # q0 (n, k, 12)
         crossing = guards = None
         if codes is not None:
             n = len(taus)
             taus, Phi = np.tile(taus, len(codes)), np.concatenate([Phi] * len(codes))
+            q0 = np.concatenate([q0] * len(codes))
             if knot:
                 knots = np.tile(knots, len(codes))
                 Pw = np.concatenate([Pw] * len(codes))
@@ -209,8 +214,6 @@ class StepPlanner(StepLimits, LandingMaps, PlanChoice):
             if t_cross.any():
                 guards = crossovers.guards(s0 + sample_elapsed(s0, taus, SAMPLES), t_cross,
                                            across)
-        y0 = self._start(Q, force)
-        q0 = expected_states(self, Phi, y0, t, taus, force)  # (n, k, 12)
         Qu = Phi[:, :, :, 12:20]  # (n, k, 12, 8)
         if knot:  # and the knot's ramp W: u = [dR[:8], W]
             Qu = np.concatenate([Qu, Pw], axis=3)
